@@ -1,0 +1,1 @@
+//! Policies for the ULTRA Spine (placeholder until the controllers issue lands).

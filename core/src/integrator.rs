@@ -1,0 +1,76 @@
+//! Fixed-step integrators, generic over [`Real`] so the discrete map differentiates exactly.
+
+use crate::model::{MAX_CABLES, MAX_STATES, SpineModel};
+use crate::params::Integrator;
+use crate::scalar::Real;
+
+impl SpineModel {
+    /// Advance `x` in place by `n_steps` internal steps of the model's integrator with the
+    /// input `u` held constant (no disturbance: that belongs to the simulator).
+    pub fn integrate<S: Real>(&self, x: &mut [S], u: &[S], n_steps: usize) {
+        let h = self.params().internal_step;
+        let ns = self.n_states();
+        let z = S::zero();
+        let mut k1 = [z; MAX_STATES];
+        let mut k2 = [z; MAX_STATES];
+        let mut k3 = [z; MAX_STATES];
+        let mut k4 = [z; MAX_STATES];
+        let mut stage = [z; MAX_STATES];
+        match self.params().integrator {
+            Integrator::Euler => {
+                for _ in 0..n_steps {
+                    self.derivative(x, u, &mut k1[..ns]);
+                    for i in 0..ns {
+                        x[i] += k1[i] * h;
+                    }
+                }
+            }
+            Integrator::Rk4 => {
+                for _ in 0..n_steps {
+                    self.derivative(x, u, &mut k1[..ns]);
+                    for i in 0..ns {
+                        stage[i] = x[i] + k1[i] * (0.5 * h);
+                    }
+                    self.derivative(&stage[..ns], u, &mut k2[..ns]);
+                    for i in 0..ns {
+                        stage[i] = x[i] + k2[i] * (0.5 * h);
+                    }
+                    self.derivative(&stage[..ns], u, &mut k3[..ns]);
+                    for i in 0..ns {
+                        stage[i] = x[i] + k3[i] * h;
+                    }
+                    self.derivative(&stage[..ns], u, &mut k4[..ns]);
+                    for i in 0..ns {
+                        x[i] += (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0);
+                    }
+                }
+            }
+            Integrator::LegacyStaging => {
+                // §3.5, as the original ran it: tensions lag one stage, stage states accumulate.
+                let nc = self.n_cables();
+                let mut t = [z; MAX_CABLES];
+                for _ in 0..n_steps {
+                    self.tensions(x, u, &mut t[..nc]);
+                    self.derivative_with_tensions(x, &t[..nc], &mut k1[..ns]);
+                    for i in 0..ns {
+                        stage[i] = x[i] + k1[i] * (0.5 * h);
+                    }
+                    self.derivative_with_tensions(&stage[..ns], &t[..nc], &mut k2[..ns]);
+                    self.tensions(&stage[..ns], u, &mut t[..nc]);
+                    for i in 0..ns {
+                        stage[i] += k2[i] * (0.5 * h);
+                    }
+                    self.derivative_with_tensions(&stage[..ns], &t[..nc], &mut k3[..ns]);
+                    self.tensions(&stage[..ns], u, &mut t[..nc]);
+                    for i in 0..ns {
+                        stage[i] += k3[i] * h;
+                    }
+                    self.derivative_with_tensions(&stage[..ns], &t[..nc], &mut k4[..ns]);
+                    for i in 0..ns {
+                        x[i] += (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0);
+                    }
+                }
+            }
+        }
+    }
+}

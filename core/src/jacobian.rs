@@ -1,0 +1,100 @@
+//! Exact Jacobians by forward-mode automatic differentiation through the same generic code
+//! that simulates (so they are exact for every variant and integrator, quirks included).
+
+use nalgebra::DMatrix;
+
+use crate::model::{MAX_CABLES, MAX_STATES, SpineModel};
+use crate::scalar::{Dual, Real};
+
+/// A linearisation `f(x, u) ≈ f0 + A (x − x̄) + B (u − ū)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linearization {
+    /// The function's value at (x̄, ū): ẋ for the continuous dynamics, x⁺ for the discrete map.
+    pub value: Vec<f64>,
+    /// ∂f/∂x, n_states × n_states.
+    pub a: DMatrix<f64>,
+    /// ∂f/∂u, n_states × n_cables.
+    pub b: DMatrix<f64>,
+}
+
+impl Linearization {
+    /// The affine offset `c = f0 − A x̄ − B ū`, so that `f ≈ A x + B u + c`.
+    pub fn offset(&self, x: &[f64], u: &[f64]) -> Vec<f64> {
+        let mut c = self.value.clone();
+        for i in 0..c.len() {
+            for j in 0..x.len() {
+                c[i] -= self.a[(i, j)] * x[j];
+            }
+            for j in 0..u.len() {
+                c[i] -= self.b[(i, j)] * u[j];
+            }
+        }
+        c
+    }
+}
+
+enum Map {
+    Continuous,
+    Discrete(usize),
+}
+
+impl SpineModel {
+    /// Jacobians of the continuous dynamics ẋ = f(x, u) at (x, u).
+    pub fn continuous_jacobian(&self, x: &[f64], u: &[f64]) -> Linearization {
+        self.linearize(x, u, Map::Continuous)
+    }
+
+    /// Jacobians of the discrete map of `n_steps` internal steps at (x, u), no disturbance.
+    pub fn discrete_jacobian(&self, x: &[f64], u: &[f64], n_steps: usize) -> Linearization {
+        self.linearize(x, u, Map::Discrete(n_steps))
+    }
+
+    fn linearize(&self, x: &[f64], u: &[f64], map: Map) -> Linearization {
+        // One pass when every direction fits in the lanes (2D: 6 + 4 = 10).
+        if self.n_states() + self.n_cables() <= 10 {
+            self.linearize_lanes::<10>(x, u, &map)
+        } else {
+            self.linearize_lanes::<12>(x, u, &map)
+        }
+    }
+
+    fn linearize_lanes<const W: usize>(&self, x: &[f64], u: &[f64], map: &Map) -> Linearization {
+        let (ns, nu) = (self.n_states(), self.n_cables());
+        let mut a = DMatrix::zeros(ns, ns);
+        let mut b = DMatrix::zeros(ns, nu);
+        let mut value = vec![0.0; ns];
+        let total = ns + nu;
+        let mut xd = [Dual::<W>::cst(0.0); MAX_STATES];
+        let mut ud = [Dual::<W>::cst(0.0); MAX_CABLES];
+        let mut out = [Dual::<W>::cst(0.0); MAX_STATES];
+        let mut first = 0;
+        while first < total {
+            for i in 0..ns {
+                xd[i] = Dual::seeded(x[i], i.wrapping_sub(first));
+            }
+            for j in 0..nu {
+                ud[j] = Dual::seeded(u[j], (ns + j).wrapping_sub(first));
+            }
+            match map {
+                Map::Continuous => self.derivative(&xd[..ns], &ud[..nu], &mut out[..ns]),
+                Map::Discrete(n) => {
+                    out[..ns].copy_from_slice(&xd[..ns]);
+                    self.integrate(&mut out[..ns], &ud[..nu], *n);
+                }
+            }
+            for i in 0..ns {
+                value[i] = out[i].v;
+                for lane in 0..W.min(total - first) {
+                    let col = first + lane;
+                    if col < ns {
+                        a[(i, col)] = out[i].d[lane];
+                    } else {
+                        b[(i, col - ns)] = out[i].d[lane];
+                    }
+                }
+            }
+            first += W;
+        }
+        Linearization { value, a, b }
+    }
+}

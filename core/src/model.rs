@@ -1,0 +1,578 @@
+//! The equations of motion, written once over [`Real`] so they differentiate exactly.
+//!
+//! Every vertebra is a rigid set of point masses at its nodes (original-model.md §1). With
+//! generalised coordinates q (translation, then angles) and node Jacobians `J_j = ∂r_j/∂q`:
+//!
+//! `M(q) q̈ = Q − b(q, q̇)`, `M = m Σ_j J_jᵀ J_j`, `b = m Σ_j J_jᵀ (J̇_j q̇) + m g Σ_j J_jᵀ e_z`,
+//! `Q = Σ_nodes J_jᵀ F_j` with `F_j` the cable forces on node j.
+//!
+//! The node sums reduce to the body's first and second moments `S = Σ t_j`, `Π = Σ t_j t_jᵀ`
+//! (body-frame node positions `t_j`) and, for the cable forces, to `ΣF_j` and `Φ = Σ F_j t_jᵀ`:
+//! that is what makes one evaluation cheap without changing the mathematics.
+
+use crate::error::SpineError;
+use crate::params::{CableKind, MAX_NODES, MAX_VERTEBRAE, ModelKind, SpineParams, Variant};
+use crate::scalar::Real;
+
+/// Largest state vector (10 vertebrae × 12 states).
+pub const MAX_STATES: usize = 12 * MAX_VERTEBRAE;
+/// Largest cable count.
+pub const MAX_CABLES: usize = 8 * MAX_VERTEBRAE;
+const MAX_BODIES: usize = MAX_VERTEBRAE + 1;
+
+type V3<S> = [S; 3];
+type M3<S> = [[S; 3]; 3];
+
+#[inline]
+fn m3_mul<S: Real>(a: &M3<S>, b: &M3<S>) -> M3<S> {
+    let mut r = [[S::zero(); 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+        }
+    }
+    r
+}
+
+#[inline]
+fn m3_vec<S: Real>(a: &M3<S>, t: &[f64; 3]) -> V3<S> {
+    [
+        a[0][0] * t[0] + a[0][1] * t[1] + a[0][2] * t[2],
+        a[1][0] * t[0] + a[1][1] * t[1] + a[1][2] * t[2],
+        a[2][0] * t[0] + a[2][1] * t[1] + a[2][2] * t[2],
+    ]
+}
+
+/// The pose of one body and its derivatives with respect to the angles, at (q, q̇).
+#[derive(Clone, Copy)]
+struct BodyPose<S: Real> {
+    /// Position of the body-frame origin.
+    p: V3<S>,
+    /// Velocity of the origin.
+    pdot: V3<S>,
+    /// Rotation matrix.
+    rot: M3<S>,
+    /// ∂Rot/∂(angle a), a = 0..n_angles.
+    drot: [M3<S>; 3],
+    /// Σ_a q̇_a ∂Rot/∂a: node velocity relative to the origin is `omega · t`.
+    omega: M3<S>,
+    /// Σ_ab q̇_a q̇_b ∂²Rot/∂a∂b: the bias acceleration of a node is `w · t`.
+    w: M3<S>,
+}
+
+impl<S: Real> BodyPose<S> {
+    fn fixed() -> Self {
+        let z = S::zero();
+        let o = S::cst(1.0);
+        let zm = [[z; 3]; 3];
+        Self {
+            p: [z; 3],
+            pdot: [z; 3],
+            rot: [[o, z, z], [z, o, z], [z, z, o]],
+            drot: [zm; 3],
+            omega: zm,
+            w: zm,
+        }
+    }
+
+    /// Planar body, q = (x, z, θ): `r = p + R(θ) t` in the x–z plane, R = [[c, −s], [s, c]].
+    fn planar(q: &[S], qd: &[S]) -> Self {
+        let z = S::zero();
+        let (s, c) = (q[2].sin(), q[2].cos());
+        let rot = [[c, z, -s], [z, S::cst(1.0), z], [s, z, c]];
+        let d = [[-s, z, -c], [z, z, z], [c, z, -s]];
+        let th = qd[2];
+        let mut omega = d;
+        let mut w = [[-c, z, s], [z, z, z], [-s, z, -c]];
+        for i in 0..3 {
+            for j in 0..3 {
+                omega[i][j] *= th;
+                w[i][j] *= th * th;
+            }
+        }
+        let zm = [[z; 3]; 3];
+        Self {
+            p: [q[0], z, q[1]],
+            pdot: [qd[0], z, qd[1]],
+            rot,
+            drot: [d, zm, zm],
+            omega,
+            w,
+        }
+    }
+
+    /// Spatial body, q = (x, y, z, T, G, P): `Rot = R3(P) R2(G) R1(T)` (§3.2).
+    fn spatial(q: &[S], qd: &[S]) -> Self {
+        let z = S::zero();
+        let one = S::cst(1.0);
+        let (st, ct) = (q[3].sin(), q[3].cos());
+        let (sg, cg) = (q[4].sin(), q[4].cos());
+        let (sp, cp) = (q[5].sin(), q[5].cos());
+        // Factors and their first and second derivatives.
+        let r1 = [[one, z, z], [z, ct, st], [z, -st, ct]];
+        let r1d = [[z, z, z], [z, -st, ct], [z, -ct, -st]];
+        let r1dd = [[z, z, z], [z, -ct, -st], [z, st, -ct]];
+        let r2 = [[cg, z, sg], [z, one, z], [-sg, z, cg]];
+        let r2d = [[-sg, z, cg], [z, z, z], [-cg, z, -sg]];
+        let r2dd = [[-cg, z, -sg], [z, z, z], [sg, z, -cg]];
+        let r3 = [[cp, sp, z], [-sp, cp, z], [z, z, one]];
+        let r3d = [[-sp, cp, z], [-cp, -sp, z], [z, z, z]];
+        let r3dd = [[-cp, -sp, z], [sp, -cp, z], [z, z, z]];
+        let r21 = m3_mul(&r2, &r1);
+        let rot = m3_mul(&r3, &r21);
+        let r3r2 = m3_mul(&r3, &r2);
+        let d_t = m3_mul(&r3r2, &r1d);
+        let r3r2d = m3_mul(&r3, &r2d);
+        let d_g = m3_mul(&r3r2d, &r1);
+        let d_p = m3_mul(&r3d, &r21);
+        let d_tt = m3_mul(&r3r2, &r1dd);
+        let d_gg = m3_mul(&m3_mul(&r3, &r2dd), &r1);
+        let d_pp = m3_mul(&r3dd, &r21);
+        let d_tg = m3_mul(&r3r2d, &r1d);
+        let d_tp = m3_mul(&m3_mul(&r3d, &r2), &r1d);
+        let d_gp = m3_mul(&m3_mul(&r3d, &r2d), &r1);
+        let (a, b, c) = (qd[3], qd[4], qd[5]);
+        let mut omega = [[z; 3]; 3];
+        let mut w = [[z; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                omega[i][j] = d_t[i][j] * a + d_g[i][j] * b + d_p[i][j] * c;
+                w[i][j] = d_tt[i][j] * (a * a)
+                    + d_gg[i][j] * (b * b)
+                    + d_pp[i][j] * (c * c)
+                    + (d_tg[i][j] * (a * b) + d_tp[i][j] * (a * c) + d_gp[i][j] * (b * c)) * 2.0;
+            }
+        }
+        Self {
+            p: [q[0], q[1], q[2]],
+            pdot: [qd[0], qd[1], qd[2]],
+            rot,
+            drot: [d_t, d_g, d_p],
+            omega,
+            w,
+        }
+    }
+
+    #[inline]
+    fn node_position(&self, t: &[f64; 3]) -> V3<S> {
+        let r = m3_vec(&self.rot, t);
+        [self.p[0] + r[0], self.p[1] + r[1], self.p[2] + r[2]]
+    }
+
+    #[inline]
+    fn node_velocity(&self, t: &[f64; 3]) -> V3<S> {
+        let v = m3_vec(&self.omega, t);
+        [self.pdot[0] + v[0], self.pdot[1] + v[1], self.pdot[2] + v[2]]
+    }
+}
+
+/// A validated model: parameters plus what is derived from them once. Holds no state.
+#[derive(Clone, Debug)]
+pub struct SpineModel {
+    params: SpineParams,
+    /// Body-frame node positions as 3-vectors (planar `(x, z)` maps to `(x, 0, z)`).
+    nodes: Vec<[f64; 3]>,
+    /// First moment Σ t_j.
+    first_moment: [f64; 3],
+    /// Second moment Σ t_j t_jᵀ.
+    second_moment: [[f64; 3]; 3],
+    /// Which axis each translational coordinate moves along (2D: x, z; 3D: x, y, z).
+    axes: &'static [usize],
+    /// Degrees of freedom per moving body.
+    dof: usize,
+}
+
+impl SpineModel {
+    /// Validate the parameters and derive the model.
+    pub fn new(params: SpineParams) -> Result<Self, SpineError> {
+        params.validate()?;
+        let nodes: Vec<[f64; 3]> = params
+            .nodes
+            .iter()
+            .map(|n| {
+                if n.len() == 2 {
+                    [n[0], 0.0, n[1]]
+                } else {
+                    [n[0], n[1], n[2]]
+                }
+            })
+            .collect();
+        let mut first_moment = [0.0; 3];
+        let mut second_moment = [[0.0; 3]; 3];
+        for t in &nodes {
+            for i in 0..3 {
+                first_moment[i] += t[i];
+                for j in 0..3 {
+                    second_moment[i][j] += t[i] * t[j];
+                }
+            }
+        }
+        let (axes, dof): (&'static [usize], usize) = match params.model {
+            ModelKind::Spine2d => (&[0, 2], 3),
+            ModelKind::Spine3d => (&[0, 1, 2], 6),
+        };
+        debug_assert!(nodes.len() <= MAX_NODES);
+        Ok(Self {
+            params,
+            nodes,
+            first_moment,
+            second_moment,
+            axes,
+            dof,
+        })
+    }
+
+    /// The parameters the model was built from.
+    pub fn params(&self) -> &SpineParams {
+        &self.params
+    }
+    /// Moving vertebrae.
+    pub fn n_bodies(&self) -> usize {
+        self.params.vertebrae
+    }
+    /// Degrees of freedom per moving vertebra (3 or 6).
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// State length.
+    pub fn n_states(&self) -> usize {
+        2 * self.dof * self.params.vertebrae
+    }
+    /// Cable count (= input length).
+    pub fn n_cables(&self) -> usize {
+        self.params.cables.len()
+    }
+
+    /// Body-frame node positions (planar nodes as `(x, 0, z)`).
+    pub fn body_nodes(&self) -> &[[f64; 3]] {
+        &self.nodes
+    }
+
+    /// The rest pose: vertebra k's centre at z = 0.1 k, angles and velocities zero.
+    pub fn rest_state(&self) -> Vec<f64> {
+        let mut x = vec![0.0; self.n_states()];
+        for b in 0..self.n_bodies() {
+            let z_index = if self.dof == 3 { 1 } else { 2 };
+            x[2 * self.dof * b + z_index] = 0.1 * (b + 1) as f64;
+        }
+        x
+    }
+
+    /// Check a state: length, finiteness, and (3D) distance from the Euler singularity.
+    pub fn check_state(&self, x: &[f64]) -> Result<(), SpineError> {
+        if x.len() != self.n_states() {
+            return Err(SpineError::Dimension {
+                what: "state",
+                expected: self.n_states(),
+                got: x.len(),
+            });
+        }
+        if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SpineError::NonFiniteState { index, value });
+        }
+        if self.dof == 6 {
+            let limit = std::f64::consts::FRAC_PI_2 - self.params.euler_margin;
+            for b in 0..self.n_bodies() {
+                let g = x[12 * b + 4];
+                // Compare the cosine, not the angle: G and G + 2π are the same singularity.
+                if g.cos().abs() <= limit.cos() {
+                    return Err(SpineError::EulerSingularity {
+                        vertebra: b + 1,
+                        angle: g,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Check an input: length, finiteness, and (physical variant) positivity.
+    pub fn check_input(&self, u: &[f64]) -> Result<(), SpineError> {
+        if u.len() != self.n_cables() {
+            return Err(SpineError::Dimension {
+                what: "rest lengths",
+                expected: self.n_cables(),
+                got: u.len(),
+            });
+        }
+        for (index, &value) in u.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(SpineError::NonFiniteRestLength { index, value });
+            }
+            if self.params.variant == Variant::Physical && value <= 0.0 {
+                return Err(SpineError::NonPositiveRestLength { index, value });
+            }
+        }
+        Ok(())
+    }
+
+    fn poses<S: Real>(&self, x: &[S], shift_for_legacy_tension: bool) -> [BodyPose<S>; MAX_BODIES] {
+        let mut poses = [BodyPose::fixed(); MAX_BODIES];
+        let n = self.n_bodies();
+        let d = self.dof;
+        for b in 0..n {
+            let off = 2 * d * b;
+            let (q, qd) = (&x[off..off + d], &x[off + d..off + 2 * d]);
+            if shift_for_legacy_tension && b + 1 < n {
+                // §3.3 pre-processing: coordinates of every vertebra but the top one with
+                // |value| < 1e-8 are raised by 1e-6 before lengths and rates are computed.
+                let mut qs = [S::zero(); 6];
+                for i in 0..d {
+                    qs[i] = if q[i].value().abs() < 1e-8 { q[i] + 1e-6 } else { q[i] };
+                }
+                poses[b + 1] = BodyPose::spatial(&qs[..d], qd);
+            } else {
+                poses[b + 1] = if d == 3 {
+                    BodyPose::planar(q, qd)
+                } else {
+                    BodyPose::spatial(q, qd)
+                };
+            }
+        }
+        poses
+    }
+
+    /// Cable lengths L, m, at state `x`.
+    pub fn cable_lengths<S: Real>(&self, x: &[S], out: &mut [S]) {
+        let poses = self.poses(x, false);
+        for (c, cable) in self.params.cables.iter().enumerate() {
+            let rl = poses[cable.lower.body].node_position(&self.nodes[cable.lower.node]);
+            let ru = poses[cable.upper.body].node_position(&self.nodes[cable.upper.node]);
+            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
+            out[c] = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        }
+    }
+
+    /// Cable length rates L̇, m/s, at state `x` (both ends' velocities: `d·(v_u − v_l)/L`).
+    pub fn cable_length_rates<S: Real>(&self, x: &[S], out: &mut [S]) {
+        let poses = self.poses(x, false);
+        for (c, cable) in self.params.cables.iter().enumerate() {
+            let (pl, pu) = (&poses[cable.lower.body], &poses[cable.upper.body]);
+            let (tl, tu) = (&self.nodes[cable.lower.node], &self.nodes[cable.upper.node]);
+            let (rl, ru) = (pl.node_position(tl), pu.node_position(tu));
+            let (vl, vu) = (pl.node_velocity(tl), pu.node_velocity(tu));
+            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            out[c] = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
+        }
+    }
+
+    /// World position of body-frame point `t` of body `body` (0 = fixed), generic for AD.
+    pub fn node_positions_generic<S: Real>(&self, x: &[S], body: usize, t: &[f64; 3]) -> [S; 3] {
+        let poses = self.poses(x, false);
+        poses[body].node_position(t)
+    }
+
+    /// Node positions in the world frame, body by body (the fixed vertebra first), m.
+    pub fn node_positions(&self, x: &[f64]) -> Vec<Vec<[f64; 3]>> {
+        let poses = self.poses(x, false);
+        (0..=self.n_bodies())
+            .map(|b| self.nodes.iter().map(|t| poses[b].node_position(t)).collect())
+            .collect()
+    }
+
+    /// Cable tensions at (x, u) by the variant's rule. Physical: N. Legacy variants: the
+    /// original's `k(L − L0) + c L̇` values, which act as force densities (N/m).
+    pub fn tensions<S: Real>(&self, x: &[S], u: &[S], out: &mut [S]) {
+        let legacy3d = self.params.variant == Variant::Acc2017;
+        let poses = self.poses(x, legacy3d);
+        let (k, c) = (self.params.stiffness, self.params.damping);
+        for (i, cable) in self.params.cables.iter().enumerate() {
+            let (pl, pu) = (&poses[cable.lower.body], &poses[cable.upper.body]);
+            let (tl, tu) = (&self.nodes[cable.lower.node], &self.nodes[cable.upper.node]);
+            let (rl, ru) = (pl.node_position(tl), pu.node_position(tu));
+            let vu = pu.node_velocity(tu);
+            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let stretch = len - u[i];
+            out[i] = match self.params.variant {
+                Variant::Physical => {
+                    if stretch.value() > 0.0 {
+                        let vl = pl.node_velocity(tl);
+                        let rate = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
+                        let t = stretch * k + rate * c;
+                        if t.value() > 0.0 { t } else { S::zero() }
+                    } else {
+                        S::zero()
+                    }
+                }
+                Variant::Tcst2018 => {
+                    // Rectified on the total (§2.2): a slack cable extending fast still pulls.
+                    let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
+                    let t = stretch * k + rate * c;
+                    if t.value() >= 0.0 { t } else { S::zero() }
+                }
+                Variant::Acc2017 => {
+                    // Slack variable first, damping from the upper vertebra only (§3.3).
+                    if stretch.value() >= 0.0 {
+                        let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
+                        let t = stretch * k + rate * c;
+                        if t.value() > 0.0 { t } else { S::zero() }
+                    } else {
+                        S::zero()
+                    }
+                }
+            };
+        }
+    }
+
+    /// Accelerations q̈ of every body under given cable tensions, written to `qdd`
+    /// (`dof` entries per body, bottom first).
+    pub fn accelerations_from_tensions<S: Real>(&self, x: &[S], tension: &[S], qdd: &mut [S]) {
+        let poses = self.poses(x, false);
+        let n = self.n_bodies();
+        let z = S::zero();
+        // Per body: Σ F_j and Φ = Σ F_j t_jᵀ of the cable forces on its nodes.
+        let mut f_sum = [[z; 3]; MAX_BODIES];
+        let mut phi = [[[z; 3]; 3]; MAX_BODIES];
+        let physical = self.params.variant == Variant::Physical;
+        let acc2017 = self.params.variant == Variant::Acc2017;
+        for (i, cable) in self.params.cables.iter().enumerate() {
+            let (tl, tu) = (&self.nodes[cable.lower.node], &self.nodes[cable.upper.node]);
+            let rl = poses[cable.lower.body].node_position(tl);
+            let ru = poses[cable.upper.body].node_position(tu);
+            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
+            // Physical: magnitude T along the unit vector. Legacy: T times the raw vector.
+            let scale = if physical {
+                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                tension[i] / len
+            } else {
+                tension[i]
+            };
+            let f = [d[0] * scale, d[1] * scale, d[2] * scale];
+            let (bu, bl) = (cable.upper.body, cable.lower.body);
+            for a in 0..3 {
+                f_sum[bu][a] -= f[a];
+                for b in 0..3 {
+                    phi[bu][a][b] -= f[a] * tu[b];
+                }
+            }
+            // acc2017 omits the saddle cables' reaction on the lower vertebra (§3.4).
+            let reacts = !(acc2017 && cable.kind == CableKind::Saddle);
+            if bl > 0 && reacts {
+                for a in 0..3 {
+                    f_sum[bl][a] += f[a];
+                    for b in 0..3 {
+                        phi[bl][a][b] += f[a] * tl[b];
+                    }
+                }
+            }
+        }
+        let m = self.params.node_mass;
+        let mg = m * self.params.gravity;
+        let n_nodes = self.nodes.len() as f64;
+        let s1 = &self.first_moment;
+        let s2 = &self.second_moment;
+        let d = self.dof;
+        let n_ang = d - self.axes.len();
+        let n_tr = self.axes.len();
+        for b in 0..n {
+            let pose = &poses[b + 1];
+            // Mass matrix and right-hand side Q − b, dof × dof.
+            let mut mm = [[z; 6]; 6];
+            let mut rhs = [z; 6];
+            let ds: [V3<S>; 3] = [
+                m3_vec(&pose.drot[0], s1),
+                m3_vec(&pose.drot[1], s1),
+                m3_vec(&pose.drot[2], s1),
+            ];
+            let ws = m3_vec(&pose.w, s1);
+            for (i, &ax) in self.axes.iter().enumerate() {
+                mm[i][i] = S::cst(m * n_nodes);
+                for a in 0..n_ang {
+                    let v = ds[a][ax] * m;
+                    mm[i][n_tr + a] = v;
+                    mm[n_tr + a][i] = v;
+                }
+                rhs[i] = f_sum[b + 1][ax] - ws[ax] * m;
+                if ax == 2 {
+                    rhs[i] -= S::cst(mg * n_nodes);
+                }
+            }
+            for a in 0..n_ang {
+                let da = &pose.drot[a];
+                for bb in a..n_ang {
+                    let db = &pose.drot[bb];
+                    // m Σ_j (∂_a t_j)·(∂_b t_j) = m Σ_{i,k,l} ∂_a[i][k] ∂_b[i][l] Π[k][l]
+                    let mut acc = z;
+                    for i in 0..3 {
+                        for kk in 0..3 {
+                            let mut row = z;
+                            for l in 0..3 {
+                                row += db[i][l] * s2[kk][l];
+                            }
+                            acc += da[i][kk] * row;
+                        }
+                    }
+                    mm[n_tr + a][n_tr + bb] = acc * m;
+                    mm[n_tr + bb][n_tr + a] = acc * m;
+                }
+                // Generalised cable force Σ_j (∂_a t_j)·F_j and bias m Σ_j (∂_a t_j)·(W t_j).
+                let mut q_a = z;
+                let mut bias = z;
+                for i in 0..3 {
+                    for kk in 0..3 {
+                        q_a += da[i][kk] * phi[b + 1][i][kk];
+                        let mut row = z;
+                        for l in 0..3 {
+                            row += pose.w[i][l] * s2[kk][l];
+                        }
+                        bias += da[i][kk] * row;
+                    }
+                }
+                rhs[n_tr + a] = q_a - bias * m - ds[a][2] * mg;
+            }
+            solve_in_place(&mut mm, &mut rhs, d);
+            for i in 0..d {
+                qdd[b * d + i] = rhs[i];
+            }
+        }
+    }
+
+    /// The continuous dynamics ẋ = f(x, u).
+    pub fn derivative<S: Real>(&self, x: &[S], u: &[S], xdot: &mut [S]) {
+        let mut t = [S::zero(); MAX_CABLES];
+        self.tensions(x, u, &mut t);
+        self.derivative_with_tensions(x, &t, xdot);
+    }
+
+    /// ẋ under given tensions (the legacy staging evaluates tensions at another state).
+    pub fn derivative_with_tensions<S: Real>(&self, x: &[S], tension: &[S], xdot: &mut [S]) {
+        let d = self.dof;
+        let mut qdd = [S::zero(); MAX_STATES / 2];
+        self.accelerations_from_tensions(x, tension, &mut qdd);
+        for b in 0..self.n_bodies() {
+            let off = 2 * d * b;
+            for i in 0..d {
+                xdot[off + i] = x[off + d + i];
+                xdot[off + d + i] = qdd[b * d + i];
+            }
+        }
+    }
+}
+
+/// Solve the symmetric positive definite `m · x = rhs` (n ≤ 6) in place by Gaussian elimination.
+/// The mass matrix of point masses is SPD away from the Euler singularity, so no pivoting is
+/// needed; at the singularity the division produces a non-finite state that the caller rejects.
+#[inline]
+fn solve_in_place<S: Real>(m: &mut [[S; 6]; 6], rhs: &mut [S; 6], n: usize) {
+    for k in 0..n {
+        let inv = S::cst(1.0) / m[k][k];
+        for i in k + 1..n {
+            let f = m[i][k] * inv;
+            for j in k + 1..n {
+                let mkj = m[k][j];
+                m[i][j] -= f * mkj;
+            }
+            let rk = rhs[k];
+            rhs[i] -= f * rk;
+        }
+    }
+    for k in (0..n).rev() {
+        let mut acc = rhs[k];
+        for j in k + 1..n {
+            acc -= m[k][j] * rhs[j];
+        }
+        rhs[k] = acc / m[k][k];
+    }
+}

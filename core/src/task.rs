@@ -1,0 +1,187 @@
+//! The bending tasks of product.md §2 and §5: model, timing, reference, reference input.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SpineError;
+use crate::model::SpineModel;
+use crate::params::{ModelKind, SpineParams};
+use crate::reference::{Reference, Timing, bending_reference};
+use crate::statics::StaticsOptions;
+
+/// The task names users and scripts rely on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum TaskName {
+    /// 2D, default timing, physical model.
+    #[serde(rename = "bend2d")]
+    Bend2d,
+    /// 3D, default timing, physical model.
+    #[serde(rename = "bend3d")]
+    Bend3d,
+    /// 2D, paper timing, physical model.
+    #[serde(rename = "bend2d-paper")]
+    Bend2dPaper,
+    /// 3D, paper timing, physical model.
+    #[serde(rename = "bend3d-paper")]
+    Bend3dPaper,
+    /// 2D, paper timing, `tcst2018` legacy model.
+    #[serde(rename = "bend2d-legacy")]
+    Bend2dLegacy,
+    /// 3D, paper timing, `acc2017` legacy model.
+    #[serde(rename = "bend3d-legacy")]
+    Bend3dLegacy,
+}
+
+impl TaskName {
+    /// Every task.
+    pub const ALL: [TaskName; 6] = [
+        Self::Bend2d,
+        Self::Bend3d,
+        Self::Bend2dPaper,
+        Self::Bend3dPaper,
+        Self::Bend2dLegacy,
+        Self::Bend3dLegacy,
+    ];
+
+    /// The name as written on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Bend2d => "bend2d",
+            Self::Bend3d => "bend3d",
+            Self::Bend2dPaper => "bend2d-paper",
+            Self::Bend3dPaper => "bend3d-paper",
+            Self::Bend2dLegacy => "bend2d-legacy",
+            Self::Bend3dLegacy => "bend3d-legacy",
+        }
+    }
+
+    /// 2D or 3D.
+    pub fn model(self) -> ModelKind {
+        match self {
+            Self::Bend2d | Self::Bend2dPaper | Self::Bend2dLegacy => ModelKind::Spine2d,
+            _ => ModelKind::Spine3d,
+        }
+    }
+
+    /// Paper or default timing.
+    pub fn timing(self) -> Timing {
+        match self {
+            Self::Bend2d | Self::Bend3d => Timing::Default,
+            _ => Timing::Paper,
+        }
+    }
+}
+
+impl fmt::Display for TaskName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for TaskName {
+    type Err = SpineError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|t| t.as_str() == s)
+            .ok_or_else(|| SpineError::InvalidParameter {
+                field: "task".into(),
+                message: format!(
+                    "unknown task `{s}`; known: {}",
+                    Self::ALL.map(|t| t.as_str()).join(", ")
+                ),
+            })
+    }
+}
+
+/// A fully specified bending task.
+#[derive(Clone, Debug)]
+pub struct Task {
+    /// Its name.
+    pub name: TaskName,
+    /// The plant's parameters (control period = `control_substeps · internal_step`).
+    pub params: SpineParams,
+    /// The reference, one sample per control step (and beyond, for look-ahead).
+    pub reference: Reference,
+    /// The inverse-statics rest lengths at every reference sample (the reference input).
+    pub reference_inputs: Vec<Vec<f64>>,
+    /// Number of control steps of an episode.
+    pub steps: usize,
+    /// Initial state: the first reference sample (the paper's 2D run starts with the
+    /// reference velocities, as the original did).
+    pub initial_state: Vec<f64>,
+    /// Rest lengths before the first action (held by `zero-change`): the reference input at
+    /// the start for physical tasks; the nominal rest lengths r0 for `bend3d-legacy` (the
+    /// original's u = 0 retraction).
+    pub initial_rest_lengths: Vec<f64>,
+}
+
+impl Task {
+    /// Build a task; `vertebrae` applies to 3D tasks (the paper tasks are defined for any n,
+    /// the legacy 3D task only for the published n = 3).
+    pub fn new(name: TaskName, vertebrae: usize) -> Result<Self, SpineError> {
+        let params = match name {
+            TaskName::Bend2d => SpineParams::spine2d(),
+            TaskName::Bend2dPaper => SpineParams {
+                internal_step: 1e-5,
+                control_substeps: 1,
+                ..SpineParams::spine2d()
+            },
+            TaskName::Bend2dLegacy => SpineParams::tcst2018(),
+            TaskName::Bend3d => SpineParams::spine3d(vertebrae),
+            TaskName::Bend3dPaper => SpineParams::spine3d(vertebrae),
+            TaskName::Bend3dLegacy => {
+                if vertebrae != 3 {
+                    return Err(SpineError::InvalidParameter {
+                        field: "vertebrae".into(),
+                        message: format!(
+                            "bend3d-legacy reproduces the published three-vertebra robot, got {vertebrae}"
+                        ),
+                    });
+                }
+                SpineParams::acc2017()
+            }
+        };
+        let model = SpineModel::new(params.clone())?;
+        let n = model.n_bodies();
+        let reference = bending_reference(name.model(), n, name.timing());
+        let reference_inputs: Vec<Vec<f64>> = model
+            .inverse_statics_along(&reference.states, &StaticsOptions::default())?
+            .into_iter()
+            .map(|s| s.rest_lengths)
+            .collect();
+        // Episode lengths of the original runs: 2D 399 steps (404 points carry the look-ahead),
+        // 3D 79 steps; the default timing runs over every sample.
+        let steps = match (name.model(), name.timing()) {
+            (ModelKind::Spine2d, Timing::Paper) => 399,
+            _ => reference.len() - 1,
+        };
+        let initial_state = reference.states[0].clone();
+        let initial_rest_lengths = if name == TaskName::Bend3dLegacy {
+            params.nominal_rest_lengths()
+        } else {
+            reference_inputs[0].clone()
+        };
+        Ok(Self {
+            name,
+            params,
+            reference,
+            reference_inputs,
+            steps,
+            initial_state,
+            initial_rest_lengths,
+        })
+    }
+
+    /// Control period, s.
+    pub fn control_period(&self) -> f64 {
+        self.params.internal_step * f64::from(self.params.control_substeps)
+    }
+
+    /// Reference input at control step `k` (held beyond the end).
+    pub fn reference_input(&self, k: usize) -> &[f64] {
+        &self.reference_inputs[k.min(self.reference_inputs.len() - 1)]
+    }
+}

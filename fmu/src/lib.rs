@@ -1,0 +1,1 @@
+//! FMI adapter (placeholder until the FMU issue lands).

@@ -1,0 +1,2 @@
+//! Workspace build tasks.
+fn main() {}
