@@ -1,1 +1,71 @@
-fn main() {}
+//! Criterion benchmarks of the core: steps per second, discrete Jacobians, inverse statics.
+//! `baseline/matmul_36x36` (a nalgebra dense product) runs in the same process so results
+//! can be read as ratios on a shared, noisy machine.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use nalgebra::DMatrix;
+use ultraspine_core::*;
+
+fn equilibrium(model: &SpineModel) -> Vec<f64> {
+    model.inverse_statics(&model.rest_state(), &StaticsOptions::default()).unwrap().rest_lengths
+}
+
+fn steps(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rk4_step");
+    g.throughput(Throughput::Elements(1000));
+    for (label, params) in [
+        ("spine2d_h1e-3", SpineParams::spine2d()),
+        ("spine3d_n3_h1e-4", SpineParams::spine3d(3)),
+        ("spine3d_n10_h1e-4", SpineParams::spine3d(10)),
+        ("acc2017_legacy_h1e-3", SpineParams::acc2017()),
+    ] {
+        let model = SpineModel::new(params).unwrap();
+        let u = equilibrium(&model);
+        let mut x0 = model.rest_state();
+        x0[0] += 1e-3;
+        g.bench_function(format!("{label}_x1000"), |b| {
+            b.iter(|| {
+                let mut x = x0.clone();
+                model.integrate(&mut x, black_box(&u), 1000);
+                x
+            })
+        });
+    }
+    g.finish();
+}
+
+fn jacobians(c: &mut Criterion) {
+    let mut g = c.benchmark_group("discrete_jacobian");
+    for (label, params, n) in [
+        ("spine2d_1step", SpineParams::spine2d(), 1),
+        ("spine3d_n3_1step", SpineParams::spine3d(3), 1),
+        ("spine3d_n3_control_10steps", SpineParams::spine3d(3), 10),
+    ] {
+        let model = SpineModel::new(params).unwrap();
+        let u = equilibrium(&model);
+        let x = model.rest_state();
+        g.bench_function(label, |b| b.iter(|| model.discrete_jacobian(black_box(&x), &u, n)));
+    }
+    g.finish();
+}
+
+fn statics(c: &mut Criterion) {
+    let mut g = c.benchmark_group("inverse_statics");
+    for (label, params) in [("spine2d", SpineParams::spine2d()), ("spine3d_n3", SpineParams::spine3d(3))] {
+        let model = SpineModel::new(params).unwrap();
+        let x = model.rest_state();
+        g.bench_function(label, |b| b.iter(|| model.inverse_statics(black_box(&x), &StaticsOptions::default())));
+    }
+    g.finish();
+}
+
+fn baseline(c: &mut Criterion) {
+    let a = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i * 7 + j) % 13) as f64 * 0.1);
+    let b = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i + 3 * j) % 11) as f64 * 0.1);
+    c.bench_function("baseline/matmul_36x36", |bch| bch.iter(|| black_box(&a) * black_box(&b)));
+}
+
+criterion_group!(benches, baseline, steps, jacobians, statics);
+criterion_main!(benches);

@@ -363,6 +363,31 @@ impl SpineModel {
         poses[body].node_position(t)
     }
 
+    /// Total mechanical energy of the physical model at (x, u), J: kinetic `Σ ½ m |ṙ_j|²`,
+    /// gravitational `Σ m g z_j`, elastic `Σ ½ k (L − L0)²` over taut cables. With c = 0 the
+    /// physical variant conserves it (the legacy variants do not: §9 items 1-2).
+    pub fn energy(&self, x: &[f64], u: &[f64]) -> f64 {
+        let poses = self.poses(x, false);
+        let m = self.params.node_mass;
+        let mut e = 0.0;
+        for b in 1..=self.n_bodies() {
+            for t in &self.nodes {
+                let r = poses[b].node_position(t);
+                let v = poses[b].node_velocity(t);
+                e += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + m * self.params.gravity * r[2];
+            }
+        }
+        let mut l = [0.0; MAX_CABLES];
+        self.cable_lengths(x, &mut l[..self.n_cables()]);
+        for c in 0..self.n_cables() {
+            let stretch = l[c] - u[c];
+            if stretch > 0.0 {
+                e += 0.5 * self.params.stiffness * stretch * stretch;
+            }
+        }
+        e
+    }
+
     /// Node positions in the world frame, body by body (the fixed vertebra first), m.
     pub fn node_positions(&self, x: &[f64]) -> Vec<Vec<[f64; 3]>> {
         let poses = self.poses(x, false);
@@ -387,11 +412,11 @@ impl SpineModel {
             let stretch = len - u[i];
             out[i] = match self.params.variant {
                 Variant::Physical => {
-                    if stretch.value() > 0.0 {
+                    if positive_or_nan(stretch.value()) {
                         let vl = pl.node_velocity(tl);
                         let rate = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
                         let t = stretch * k + rate * c;
-                        if t.value() > 0.0 { t } else { S::zero() }
+                        if positive_or_nan(t.value()) { t } else { S::zero() }
                     } else {
                         S::zero()
                     }
@@ -400,14 +425,14 @@ impl SpineModel {
                     // Rectified on the total (§2.2): a slack cable extending fast still pulls.
                     let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
                     let t = stretch * k + rate * c;
-                    if t.value() >= 0.0 { t } else { S::zero() }
+                    if non_negative_or_nan(t.value()) { t } else { S::zero() }
                 }
                 Variant::Acc2017 => {
                     // Slack variable first, damping from the upper vertebra only (§3.3).
-                    if stretch.value() >= 0.0 {
+                    if non_negative_or_nan(stretch.value()) {
                         let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
                         let t = stretch * k + rate * c;
-                        if t.value() > 0.0 { t } else { S::zero() }
+                        if positive_or_nan(t.value()) { t } else { S::zero() }
                     } else {
                         S::zero()
                     }
@@ -549,6 +574,19 @@ impl SpineModel {
             }
         }
     }
+}
+
+/// `v > 0`, letting a NaN through: a diverging step must surface as a non-finite state
+/// (and be rejected), never be hidden as a slack cable.
+#[inline]
+fn positive_or_nan(v: f64) -> bool {
+    v > 0.0 || v.is_nan()
+}
+
+/// `v >= 0`, letting a NaN through (see [`positive_or_nan`]).
+#[inline]
+fn non_negative_or_nan(v: f64) -> bool {
+    v >= 0.0 || v.is_nan()
 }
 
 /// Solve the symmetric positive definite `m · x = rhs` (n ≤ 6) in place by Gaussian elimination.

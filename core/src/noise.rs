@@ -52,14 +52,14 @@ impl Disturbance {
             NoiseKind::Independent => {
                 for (i, xi) in x.iter_mut().enumerate() {
                     let g: f64 = StandardNormal.sample(&mut self.rng);
-                    *xi += g * if (i / dof) % 2 == 0 { sp } else { sv };
+                    *xi += g * if (i / dof).is_multiple_of(2) { sp } else { sv };
                 }
             }
             NoiseKind::Shared => {
                 let gp: f64 = StandardNormal.sample(&mut self.rng);
                 let gv: f64 = StandardNormal.sample(&mut self.rng);
                 for (i, xi) in x.iter_mut().enumerate() {
-                    *xi += if (i / dof) % 2 == 0 { gp * sp } else { gv * sv };
+                    *xi += if (i / dof).is_multiple_of(2) { gp * sp } else { gv * sv };
                 }
             }
         }

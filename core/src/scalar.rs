@@ -134,8 +134,10 @@ impl<const W: usize> Div for Dual<W> {
     type Output = Self;
     #[inline]
     fn div(self, o: Self) -> Self {
+        // The value is computed exactly as f64 division does, so a dual evaluation's value
+        // is bit-identical to the plain one.
         let inv = 1.0 / o.v;
-        let q = self.v * inv;
+        let q = self.v / o.v;
         let mut d = [0.0; W];
         for i in 0..W {
             d[i] = (self.d[i] - q * o.d[i]) * inv;
@@ -203,8 +205,7 @@ impl<const W: usize> Div<f64> for Dual<W> {
     type Output = Self;
     #[inline]
     fn div(self, o: f64) -> Self {
-        let inv = 1.0 / o;
-        self.chain(self.v * inv, inv)
+        self.chain(self.v / o, 1.0 / o)
     }
 }
 

@@ -98,7 +98,7 @@ impl Spine {
             self.model.integrate(&mut x, u, chunk as usize);
             done += chunk;
             if let Some(d) = noise.as_mut()
-                && (self.steps + done) % substeps == 0
+                && (self.steps + done).is_multiple_of(substeps)
             {
                 d.apply(&mut x, self.model.dof());
             }

@@ -98,3 +98,151 @@ fn acc2017_tensions_and_accelerations() {
     assert!(worst_t < 1e-12, "tension error {worst_t:e}");
     assert!(worst_a < 1e-12, "acceleration error {worst_a:e}");
 }
+
+#[test]
+fn reference_trajectories_match_original() {
+    let t = Table::load("2d_reference_trajectory_and_uref.csv");
+    let r = bending_reference(ModelKind::Spine2d, 1, Timing::Paper);
+    assert_eq!(r.len(), t.rows.len());
+    let cols = names(&["x_ref", "z_ref", "theta_ref", "dx_ref", "dz_ref", "dtheta_ref"]);
+    let mut worst_pos = 0.0f64;
+    let mut worst_vel = 0.0f64;
+    for k in 0..r.len() {
+        let want = t.pick(k, &cols);
+        for i in 0..3 {
+            worst_pos = worst_pos.max((r.states[k][i] - want[i]).abs());
+            // Velocities are forward differences over 1e-5 s: the position rounding (1e-17)
+            // is amplified 1e5 times, so they are compared relative to their size.
+            worst_vel = worst_vel.max(rel(r.states[k][3 + i], want[3 + i], 1.0));
+        }
+    }
+    assert!(worst_pos < 1e-15, "2D reference positions: {worst_pos:e}");
+    assert!(worst_vel < 1e-10, "2D reference velocities: {worst_vel:e}");
+
+    let t = Table::load("3d_reference_trajectory_acc2017.csv");
+    let r = bending_reference(ModelKind::Spine3d, 3, Timing::Paper);
+    assert_eq!(r.len(), t.rows.len());
+    let cols = state3d_names("");
+    let mut worst = 0.0f64;
+    for k in 0..r.len() {
+        let want = t.pick(k, &cols);
+        for i in 0..36 {
+            worst = worst.max((r.states[k][i] - want[i]).abs());
+        }
+    }
+    assert!(worst < 1e-15, "3D reference: {worst:e}");
+}
+
+#[test]
+fn tcst2018_replays_published_closed_loop() {
+    let t = Table::load("2d_mpc_published_nodisturb_replay.csv");
+    let rec = names(&["x_rec", "z_rec", "theta_rec", "dx_rec", "dz_rec", "dtheta_rec"]);
+    let ucols = names(&["u1_applied", "u2_applied", "u3_applied", "u4_applied"]);
+    let mut spine = Spine::with_state(SpineParams::tcst2018(), &t.pick(0, &rec)).unwrap();
+    let mut worst = 0.0f64;
+    for k in 0..t.rows.len() - 1 {
+        spine.control_step(&t.pick(k, &ucols)).unwrap();
+        let want = t.pick(k + 1, &rec);
+        for i in 0..6 {
+            worst = worst.max(rel(spine.state()[i], want[i], 1e-3));
+        }
+    }
+    assert!(worst < 1e-10, "closed-loop replay: {worst:e}");
+}
+
+fn replay_3d(file: &str) -> (f64, f64, f64) {
+    let t = Table::load(file);
+    let model = acc2017_model();
+    let r0 = model.params().nominal_rest_lengths();
+    let rec = state3d_names("_rec");
+    let one = state3d_names("_onestep");
+    let ucols: Vec<String> = (1..=24).map(|j| format!("u{j}")).collect();
+    // One-step maps from recorded state k−1 with input u(k), from step 2 on (step 1 is
+    // touched by the generated code's L̇ artefact at the exactly symmetric rest pose).
+    let mut worst_one = 0.0f64;
+    for k in 2..t.rows.len() {
+        let mut x = t.pick(k - 1, &rec);
+        let u = retraction_to_rest(&t.pick(k, &ucols), &r0);
+        model.integrate(&mut x, &u, 1);
+        let want = t.pick(k, &one);
+        for i in 0..36 {
+            worst_one = worst_one.max(rel(x[i], want[i], 1.0));
+        }
+    }
+    // Open-loop replay of every recorded input from the recorded initial state.
+    let mut x = t.pick(0, &rec);
+    let (mut worst_pos, mut worst_ang) = (0.0f64, 0.0f64);
+    for k in 1..t.rows.len() {
+        let u = retraction_to_rest(&t.pick(k, &ucols), &r0);
+        model.integrate(&mut x, &u, 1);
+        let want = t.pick(k, &one);
+        let _ = want;
+        let want = t.pick(k, &rec);
+        for b in 0..3 {
+            for i in 0..3 {
+                worst_pos = worst_pos.max((x[12 * b + i] - want[12 * b + i]).abs());
+                worst_ang = worst_ang.max((x[12 * b + 3 + i] - want[12 * b + 3 + i]).abs());
+            }
+        }
+    }
+    (worst_one, worst_pos, worst_ang)
+}
+
+#[test]
+fn acc2017_replays_published_run_without_noise() {
+    let (one, pos, ang) = replay_3d("3d_mpc_published_nonoise_recorded.csv");
+    assert!(one < 1e-12, "one-step maps: {one:e}");
+    assert!(pos < 2e-6, "replay position: {pos:e} m");
+    assert!(ang < 3e-5, "replay angle: {ang:e} rad");
+}
+
+#[test]
+fn acc2017_one_step_maps_of_noisy_run() {
+    // The noisy run's recorded states include the injected noise, so only the one-step maps
+    // (recorded state k−1 → noise-free state k) are comparable.
+    let (one, _, _) = replay_3d("3d_mpc_published_withnoise_recorded.csv");
+    assert!(one < 1e-12, "one-step maps: {one:e}");
+}
+
+#[test]
+fn acc2017_open_loop_runs_from_rest() {
+    // The first steps are touched by the generated-code L̇ artefact at the exactly symmetric
+    // rest pose (README: about 1e-6), so the whole run is compared to that looser bound.
+    for (file, per_vertebra) in [
+        ("3d_sim_rest_u0_dt1e-3.csv", [0.0; 8]),
+        (
+            "3d_sim_rest_uconst_dt1e-3.csv",
+            [0.02, 0.01, 0.01, 0.01, 0.02, 0.02, 0.02, 0.02],
+        ),
+    ] {
+        let t = Table::load(file);
+        let model = acc2017_model();
+        let r0 = model.params().nominal_rest_lengths();
+        let u: Vec<f64> = (0..24).map(|j| r0[j] - per_vertebra[j % 8]).collect();
+        let cols = state3d_names("");
+        let mut x = t.pick(0, &cols);
+        let mut worst = 0.0f64;
+        let mut worst_one = 0.0f64;
+        for k in 1..t.rows.len() {
+            model.integrate(&mut x, &u, 1);
+            let want = t.pick(k, &cols);
+            for b in 0..3 {
+                for i in 0..6 {
+                    worst = worst.max((x[12 * b + i] - want[12 * b + i]).abs());
+                }
+            }
+            if k >= 3 {
+                // One step from the original's own state k−1, once the symmetry is broken.
+                let mut y = t.pick(k - 1, &cols);
+                model.integrate(&mut y, &u, 1);
+                for i in 0..36 {
+                    worst_one = worst_one.max(rel(y[i], want[i], 1.0));
+                }
+            }
+        }
+        eprintln!("{file}: one-step maps from step 3 on {worst_one:e}");
+        assert!(worst_one < 1e-12, "{file}: one-step {worst_one:e}");
+        eprintln!("{file}: max |Δ| over the run {worst:e}");
+        assert!(worst < 5e-6, "{file}: {worst:e}");
+    }
+}

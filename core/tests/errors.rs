@@ -1,0 +1,261 @@
+//! Every error path of the core: each is a typed error, and the model is left as it was.
+
+use ultraspine_core::*;
+
+fn equilibrium(spine: &Spine) -> Vec<f64> {
+    spine
+        .model()
+        .inverse_statics(spine.state(), &StaticsOptions::default())
+        .unwrap()
+        .rest_lengths
+}
+
+#[test]
+fn bad_rest_lengths_are_refused_and_change_nothing() {
+    let mut spine = Spine::new(SpineParams::spine2d()).unwrap();
+    let u = equilibrium(&spine);
+    spine.step(&u).unwrap();
+    let (before, t) = (spine.state().to_vec(), spine.time());
+    for (bad, index) in [(f64::NAN, 2), (f64::INFINITY, 0), (f64::NEG_INFINITY, 3)] {
+        let mut v = u.clone();
+        v[index] = bad;
+        let e = spine.step(&v).unwrap_err();
+        assert!(
+            matches!(e, SpineError::NonFiniteRestLength { index: i, .. } if i == index),
+            "{e}"
+        );
+    }
+    let mut v = u.clone();
+    v[1] = 0.0;
+    assert!(matches!(
+        spine.step(&v).unwrap_err(),
+        SpineError::NonPositiveRestLength { index: 1, .. }
+    ));
+    v[1] = -0.05;
+    let e = spine.step(&v).unwrap_err();
+    assert!(
+        e.to_string().contains("rest length 1") && e.to_string().contains("-0.05"),
+        "{e}"
+    );
+    assert!(matches!(
+        spine.step(&u[..3]).unwrap_err(),
+        SpineError::Dimension {
+            expected: 4,
+            got: 3,
+            ..
+        }
+    ));
+    assert_eq!(spine.state(), &before[..]);
+    assert_eq!(spine.time(), t);
+}
+
+#[test]
+fn legacy_variants_accept_any_finite_rest_length() {
+    // The published 3D run drives rest lengths down to −0.099 m.
+    let mut spine = Spine::new(SpineParams::acc2017()).unwrap();
+    let mut u = spine.params().nominal_rest_lengths();
+    u[0] = -0.099;
+    spine.step(&u).unwrap();
+    let mut spine = Spine::new(SpineParams::tcst2018()).unwrap();
+    spine.step(&[0.0, -0.01, 0.13, 0.13]).unwrap();
+    assert!(spine.step(&[f64::NAN, 0.1, 0.13, 0.13]).is_err());
+}
+
+#[test]
+fn bad_states_are_refused() {
+    let mut spine = Spine::new(SpineParams::spine3d(3)).unwrap();
+    let good = spine.state().to_vec();
+    let mut x = good.clone();
+    x[7] = f64::NAN;
+    assert!(matches!(
+        spine.set_state(&x).unwrap_err(),
+        SpineError::NonFiniteState { index: 7, .. }
+    ));
+    let mut x = good.clone();
+    x[12 + 4] = std::f64::consts::FRAC_PI_2 - 1e-4;
+    let e = spine.set_state(&x).unwrap_err();
+    assert!(matches!(e, SpineError::EulerSingularity { vertebra: 2, .. }), "{e}");
+    let mut x = good.clone();
+    x[4] = -std::f64::consts::FRAC_PI_2;
+    assert!(matches!(
+        spine.set_state(&x).unwrap_err(),
+        SpineError::EulerSingularity { vertebra: 1, .. }
+    ));
+    assert!(matches!(
+        spine.set_state(&good[..35]).unwrap_err(),
+        SpineError::Dimension { .. }
+    ));
+    assert_eq!(spine.state(), &good[..]);
+}
+
+#[test]
+fn a_diverging_step_is_an_error_and_leaves_the_state() {
+    // An absurd (but finite) stiffness overflows the forces within a few steps.
+    let params = SpineParams {
+        integrator: Integrator::Euler,
+        internal_step: 0.01,
+        stiffness: 1e300,
+        ..SpineParams::spine2d()
+    };
+    let mut spine = Spine::new(params).unwrap();
+    let u = [0.05, 0.05, 0.05, 0.05];
+    let mut failed = None;
+    for _ in 0..2000 {
+        let before = spine.state().to_vec();
+        let t = spine.time();
+        if let Err(e) = spine.step(&u) {
+            assert_eq!(spine.state(), &before[..]);
+            assert_eq!(spine.time(), t);
+            failed = Some(e);
+            break;
+        }
+    }
+    let e = failed.expect("the run should diverge");
+    assert!(matches!(e, SpineError::Diverged { .. }), "{e}");
+}
+
+#[test]
+fn invalid_parameters_name_the_field() {
+    let cases: Vec<(SpineParams, &str)> = vec![
+        (
+            SpineParams {
+                vertebrae: 0,
+                ..SpineParams::spine3d(3)
+            },
+            "vertebrae",
+        ),
+        (SpineParams::spine3d(11), "vertebrae"),
+        (
+            SpineParams {
+                vertebrae: 2,
+                ..SpineParams::spine2d()
+            },
+            "vertebrae",
+        ),
+        (
+            SpineParams {
+                node_mass: -1.0,
+                ..SpineParams::spine2d()
+            },
+            "node_mass",
+        ),
+        (
+            SpineParams {
+                internal_step: 0.0,
+                ..SpineParams::spine2d()
+            },
+            "internal_step",
+        ),
+        (
+            SpineParams {
+                damping: f64::NAN,
+                ..SpineParams::spine2d()
+            },
+            "damping",
+        ),
+        (
+            SpineParams {
+                stiffness: -5.0,
+                ..SpineParams::spine2d()
+            },
+            "stiffness",
+        ),
+        (
+            SpineParams {
+                gravity: f64::INFINITY,
+                ..SpineParams::spine2d()
+            },
+            "gravity",
+        ),
+        (
+            SpineParams {
+                control_substeps: 0,
+                ..SpineParams::spine2d()
+            },
+            "control_substeps",
+        ),
+        (
+            SpineParams {
+                variant: Variant::Acc2017,
+                ..SpineParams::spine2d()
+            },
+            "variant",
+        ),
+        (
+            SpineParams {
+                variant: Variant::Tcst2018,
+                ..SpineParams::spine3d(3)
+            },
+            "variant",
+        ),
+    ];
+    for (p, field) in cases {
+        match p.validate().unwrap_err() {
+            SpineError::InvalidParameter { field: f, .. } => assert_eq!(f, field),
+            e => panic!("{field}: {e}"),
+        }
+        assert!(Spine::new(p).is_err());
+    }
+    let mut p = SpineParams::spine3d(2);
+    p.cables[9].upper.node = 7;
+    assert!(p.validate().unwrap_err().to_string().contains("cables[9].upper.node"));
+    let mut p = SpineParams::spine3d(2);
+    p.cables[3].lower.body = 2;
+    assert!(p.validate().unwrap_err().to_string().contains("cables[3]"));
+    let mut p = SpineParams::spine2d();
+    p.nodes[2] = vec![0.1, 0.2, 0.3];
+    assert!(p.validate().unwrap_err().to_string().contains("nodes[2]"));
+}
+
+#[test]
+fn model_files_round_trip_and_malformed_files_name_the_field() {
+    for p in [SpineParams::spine2d(), SpineParams::acc2017(), SpineParams::spine3d(5)] {
+        assert_eq!(SpineParams::from_toml_str(&p.to_toml_string()).unwrap(), p);
+        assert_eq!(SpineParams::from_json_str(&p.to_json_string()).unwrap(), p);
+    }
+    let text = SpineParams::spine2d()
+        .to_toml_string()
+        .replace("stiffness = 2000.0", "stiffness = \"stiff\"");
+    let e = SpineParams::from_toml_str(&text).unwrap_err();
+    assert!(
+        matches!(e, SpineError::Config { format: "TOML", .. }) && e.to_string().contains("stiffness"),
+        "{e}"
+    );
+    let text = SpineParams::spine2d()
+        .to_toml_string()
+        .replace("damping = 50.0", "dampnig = 50.0");
+    let e = SpineParams::from_toml_str(&text).unwrap_err();
+    assert!(e.to_string().contains("dampnig"), "{e}");
+    let text = SpineParams::spine2d()
+        .to_json_string()
+        .replace("\"internal_step\": 0.001", "\"internal_step\": -1.0");
+    let e = SpineParams::from_json_str(&text).unwrap_err();
+    assert!(
+        matches!(&e, SpineError::InvalidParameter { field, .. } if field == "internal_step"),
+        "{e}"
+    );
+    let e = SpineParams::from_json_str("{\"model\": \"spine4d\"}").unwrap_err();
+    assert!(e.to_string().contains("spine4d"), "{e}");
+}
+
+#[test]
+fn unknown_task_name_lists_the_known_ones() {
+    let e = "bend4d".parse::<TaskName>().unwrap_err();
+    assert!(e.to_string().contains("bend2d-paper"), "{e}");
+    for t in TaskName::ALL {
+        assert_eq!(t.as_str().parse::<TaskName>().unwrap(), t);
+    }
+    assert!(Task::new(TaskName::Bend3dLegacy, 4).is_err());
+}
+
+#[test]
+fn tasks_start_in_equilibrium_with_their_reference_input() {
+    for name in [TaskName::Bend2d, TaskName::Bend3d, TaskName::Bend3dPaper] {
+        let task = Task::new(name, 3).unwrap();
+        let model = SpineModel::new(task.params.clone()).unwrap();
+        let mut xd = vec![0.0; model.n_states()];
+        model.derivative(&task.initial_state, &task.initial_rest_lengths, &mut xd);
+        assert!(xd.iter().all(|a| a.abs() < 1e-9), "{name}: {xd:?}");
+        assert_eq!(task.reference_inputs.len(), task.reference.len());
+    }
+}
