@@ -9,7 +9,10 @@ use nalgebra::DMatrix;
 use ultraspine_core::*;
 
 fn equilibrium(model: &SpineModel) -> Vec<f64> {
-    model.inverse_statics(&model.rest_state(), &StaticsOptions::default()).unwrap().rest_lengths
+    model
+        .inverse_statics(&model.rest_state(), &StaticsOptions::default())
+        .unwrap()
+        .rest_lengths
 }
 
 fn steps(c: &mut Criterion) {
@@ -53,10 +56,15 @@ fn jacobians(c: &mut Criterion) {
 
 fn statics(c: &mut Criterion) {
     let mut g = c.benchmark_group("inverse_statics");
-    for (label, params) in [("spine2d", SpineParams::spine2d()), ("spine3d_n3", SpineParams::spine3d(3))] {
+    for (label, params) in [
+        ("spine2d", SpineParams::spine2d()),
+        ("spine3d_n3", SpineParams::spine3d(3)),
+    ] {
         let model = SpineModel::new(params).unwrap();
         let x = model.rest_state();
-        g.bench_function(label, |b| b.iter(|| model.inverse_statics(black_box(&x), &StaticsOptions::default())));
+        g.bench_function(label, |b| {
+            b.iter(|| model.inverse_statics(black_box(&x), &StaticsOptions::default()))
+        });
     }
     g.finish();
 }
@@ -64,7 +72,9 @@ fn statics(c: &mut Criterion) {
 fn baseline(c: &mut Criterion) {
     let a = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i * 7 + j) % 13) as f64 * 0.1);
     let b = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i + 3 * j) % 11) as f64 * 0.1);
-    c.bench_function("baseline/matmul_36x36", |bch| bch.iter(|| black_box(&a) * black_box(&b)));
+    c.bench_function("baseline/matmul_36x36", |bch| {
+        bch.iter(|| black_box(&a) * black_box(&b))
+    });
 }
 
 criterion_group!(benches, baseline, steps, jacobians, statics);

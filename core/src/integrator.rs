@@ -1,6 +1,6 @@
 //! Fixed-step integrators, generic over [`Real`] so the discrete map differentiates exactly.
 
-use crate::model::{MAX_CABLES, MAX_STATES, SpineModel};
+use crate::model::{MAX_CABLES, MAX_STATES, SpineModel, Stack, zeros};
 use crate::params::Integrator;
 use crate::scalar::Real;
 
@@ -10,12 +10,11 @@ impl SpineModel {
     pub fn integrate<S: Real>(&self, x: &mut [S], u: &[S], n_steps: usize) {
         let h = self.params().internal_step;
         let ns = self.n_states();
-        let z = S::zero();
-        let mut k1 = [z; MAX_STATES];
-        let mut k2 = [z; MAX_STATES];
-        let mut k3 = [z; MAX_STATES];
-        let mut k4 = [z; MAX_STATES];
-        let mut stage = [z; MAX_STATES];
+        let mut k1: Stack<S, MAX_STATES> = zeros(ns);
+        let mut k2: Stack<S, MAX_STATES> = zeros(ns);
+        let mut k3: Stack<S, MAX_STATES> = zeros(ns);
+        let mut k4: Stack<S, MAX_STATES> = zeros(ns);
+        let mut stage: Stack<S, MAX_STATES> = zeros(ns);
         match self.params().integrator {
             Integrator::Euler => {
                 for _ in 0..n_steps {
@@ -48,7 +47,7 @@ impl SpineModel {
             Integrator::LegacyStaging => {
                 // §3.5, as the original ran it: tensions lag one stage, stage states accumulate.
                 let nc = self.n_cables();
-                let mut t = [z; MAX_CABLES];
+                let mut t: Stack<S, MAX_CABLES> = zeros(nc);
                 for _ in 0..n_steps {
                     self.tensions(x, u, &mut t[..nc]);
                     self.derivative_with_tensions(x, &t[..nc], &mut k1[..ns]);

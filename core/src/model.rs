@@ -10,6 +10,8 @@
 //! (body-frame node positions `t_j`) and, for the cable forces, to `ΣF_j` and `Φ = Σ F_j t_jᵀ`:
 //! that is what makes one evaluation cheap without changing the mathematics.
 
+use arrayvec::ArrayVec;
+
 use crate::error::SpineError;
 use crate::params::{CableKind, MAX_NODES, MAX_VERTEBRAE, ModelKind, SpineParams, Variant};
 use crate::scalar::Real;
@@ -19,6 +21,18 @@ pub const MAX_STATES: usize = 12 * MAX_VERTEBRAE;
 /// Largest cable count.
 pub const MAX_CABLES: usize = 8 * MAX_VERTEBRAE;
 const MAX_BODIES: usize = MAX_VERTEBRAE + 1;
+
+/// Scratch vectors live on the stack with their capacity unused and uninitialised: zeroing a
+/// full 10-vertebra buffer of 13-lane duals on every evaluation cost more than the physics.
+pub(crate) type Stack<T, const N: usize> = ArrayVec<T, N>;
+
+/// A stack vector of `len` zeros.
+#[inline]
+pub(crate) fn zeros<S: Real, const N: usize>(len: usize) -> Stack<S, N> {
+    (0..len).map(|_| S::zero()).collect()
+}
+
+type Poses<S> = Stack<BodyPose<S>, MAX_BODIES>;
 
 type V3<S> = [S; 3];
 type M3<S> = [[S; 3]; 3];
@@ -306,8 +320,9 @@ impl SpineModel {
         Ok(())
     }
 
-    fn poses<S: Real>(&self, x: &[S], shift_for_legacy_tension: bool) -> [BodyPose<S>; MAX_BODIES] {
-        let mut poses = [BodyPose::fixed(); MAX_BODIES];
+    fn poses<S: Real>(&self, x: &[S], shift_for_legacy_tension: bool) -> Poses<S> {
+        let mut poses = Poses::new();
+        poses.push(BodyPose::fixed());
         let n = self.n_bodies();
         let d = self.dof;
         for b in 0..n {
@@ -320,13 +335,13 @@ impl SpineModel {
                 for i in 0..d {
                     qs[i] = if q[i].value().abs() < 1e-8 { q[i] + 1e-6 } else { q[i] };
                 }
-                poses[b + 1] = BodyPose::spatial(&qs[..d], qd);
+                poses.push(BodyPose::spatial(&qs[..d], qd));
             } else {
-                poses[b + 1] = if d == 3 {
+                poses.push(if d == 3 {
                     BodyPose::planar(q, qd)
                 } else {
                     BodyPose::spatial(q, qd)
-                };
+                });
             }
         }
         poses
@@ -401,6 +416,10 @@ impl SpineModel {
     pub fn tensions<S: Real>(&self, x: &[S], u: &[S], out: &mut [S]) {
         let legacy3d = self.params.variant == Variant::Acc2017;
         let poses = self.poses(x, legacy3d);
+        self.tensions_at(&poses, u, out);
+    }
+
+    fn tensions_at<S: Real>(&self, poses: &Poses<S>, u: &[S], out: &mut [S]) {
         let (k, c) = (self.params.stiffness, self.params.damping);
         for (i, cable) in self.params.cables.iter().enumerate() {
             let (pl, pu) = (&poses[cable.lower.body], &poses[cable.upper.body]);
@@ -445,11 +464,15 @@ impl SpineModel {
     /// (`dof` entries per body, bottom first).
     pub fn accelerations_from_tensions<S: Real>(&self, x: &[S], tension: &[S], qdd: &mut [S]) {
         let poses = self.poses(x, false);
+        self.accelerations_at(&poses, tension, qdd);
+    }
+
+    fn accelerations_at<S: Real>(&self, poses: &Poses<S>, tension: &[S], qdd: &mut [S]) {
         let n = self.n_bodies();
         let z = S::zero();
         // Per body: Σ F_j and Φ = Σ F_j t_jᵀ of the cable forces on its nodes.
-        let mut f_sum = [[z; 3]; MAX_BODIES];
-        let mut phi = [[[z; 3]; 3]; MAX_BODIES];
+        let mut f_sum: Stack<[S; 3], MAX_BODIES> = (0..=n).map(|_| [z; 3]).collect();
+        let mut phi: Stack<M3<S>, MAX_BODIES> = (0..=n).map(|_| [[z; 3]; 3]).collect();
         let physical = self.params.variant == Variant::Physical;
         let acc2017 = self.params.variant == Variant::Acc2017;
         for (i, cable) in self.params.cables.iter().enumerate() {
@@ -556,16 +579,24 @@ impl SpineModel {
 
     /// The continuous dynamics ẋ = f(x, u).
     pub fn derivative<S: Real>(&self, x: &[S], u: &[S], xdot: &mut [S]) {
-        let mut t = [S::zero(); MAX_CABLES];
-        self.tensions(x, u, &mut t);
-        self.derivative_with_tensions(x, &t, xdot);
+        let mut t: Stack<S, MAX_CABLES> = zeros(self.n_cables());
+        let nc = self.n_cables();
+        if self.params.variant == Variant::Acc2017 {
+            // The tensions see the shifted coordinates (§3.3): a second set of poses.
+            self.tensions(x, u, &mut t[..nc]);
+            self.derivative_with_tensions(x, &t[..nc], xdot);
+            return;
+        }
+        // One set of poses serves both the tensions and the accelerations.
+        let poses = self.poses(x, false);
+        self.tensions_at(&poses, u, &mut t[..nc]);
+        let mut qdd: Stack<S, { MAX_STATES / 2 }> = zeros(self.n_states() / 2);
+        self.accelerations_at(&poses, &t[..nc], &mut qdd);
+        self.write_derivative(x, &qdd, xdot);
     }
 
-    /// ẋ under given tensions (the legacy staging evaluates tensions at another state).
-    pub fn derivative_with_tensions<S: Real>(&self, x: &[S], tension: &[S], xdot: &mut [S]) {
+    fn write_derivative<S: Real>(&self, x: &[S], qdd: &[S], xdot: &mut [S]) {
         let d = self.dof;
-        let mut qdd = [S::zero(); MAX_STATES / 2];
-        self.accelerations_from_tensions(x, tension, &mut qdd);
         for b in 0..self.n_bodies() {
             let off = 2 * d * b;
             for i in 0..d {
@@ -573,6 +604,13 @@ impl SpineModel {
                 xdot[off + d + i] = qdd[b * d + i];
             }
         }
+    }
+
+    /// ẋ under given tensions (the legacy staging evaluates tensions at another state).
+    pub fn derivative_with_tensions<S: Real>(&self, x: &[S], tension: &[S], xdot: &mut [S]) {
+        let mut qdd: Stack<S, { MAX_STATES / 2 }> = zeros(self.n_states() / 2);
+        self.accelerations_from_tensions(x, tension, &mut qdd);
+        self.write_derivative(x, &qdd, xdot);
     }
 }
 

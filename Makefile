@@ -1,0 +1,43 @@
+# UltraSpine: the two commands of the README are `make demo` and `make test`.
+# Every target sets up what it needs: the Rust build and, where Python is used, `.venv`.
+
+CARGO ?= cargo
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+OUT ?= out
+export CARGO_TERM_COLOR ?= never
+
+.PHONY: all demo test lint test-rust bench venv fmu clean
+
+all: test
+
+# The virtualenv, from every pinned requirements file (each component adds its own).
+REQUIREMENTS := $(sort $(wildcard requirements/*.txt))
+venv: $(VENV)/.installed
+$(VENV)/.installed: $(REQUIREMENTS)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check $(foreach r,$(REQUIREMENTS),-r $(r))
+	touch $@
+
+lint:
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --all-targets -- -D warnings
+
+test-rust:
+	$(CARGO) test
+
+# Component fragments (FMUs, controllers, ...) add their targets and test steps.
+-include $(sort $(wildcard mk/*.mk))
+
+test: lint test-rust $(EXTRA_TESTS)
+
+demo: $(EXTRA_DEMOS)
+	$(CARGO) run --release -p ultraspine-core --example feedforward -- $(OUT)/feedforward
+
+bench: $(EXTRA_BENCHES)
+	$(CARGO) bench -p ultraspine-core --bench dynamics
+
+clean:
+	$(CARGO) clean
+	rm -rf $(VENV) $(OUT) dist
