@@ -36,6 +36,7 @@ fn tcst2018_derivatives_lengths_and_tensions() {
         }
         let _ = &raw;
     }
+    eprintln!("max relative error {worst:e}");
     assert!(worst < 1e-12, "worst relative error {worst:e}");
 }
 
@@ -57,6 +58,7 @@ fn tcst2018_euler_run_matches_original() {
             worst = worst.max(rel(spine.state()[i], want[i], 1.0));
         }
     }
+    eprintln!("max relative error {worst:e}");
     assert!(worst < 1e-12, "worst relative error {worst:e}");
 }
 
@@ -95,6 +97,7 @@ fn acc2017_tensions_and_accelerations() {
             }
         }
     }
+    eprintln!("acc2017 tensions {worst_t:e}, accelerations {worst_a:e} (relative)");
     assert!(worst_t < 1e-12, "tension error {worst_t:e}");
     assert!(worst_a < 1e-12, "acceleration error {worst_a:e}");
 }
@@ -116,6 +119,7 @@ fn reference_trajectories_match_original() {
             worst_vel = worst_vel.max(rel(r.states[k][3 + i], want[3 + i], 1.0));
         }
     }
+    eprintln!("2D reference: positions {worst_pos:e} abs, velocities {worst_vel:e} rel");
     assert!(worst_pos < 1e-15, "2D reference positions: {worst_pos:e}");
     assert!(worst_vel < 1e-10, "2D reference velocities: {worst_vel:e}");
 
@@ -130,6 +134,7 @@ fn reference_trajectories_match_original() {
             worst = worst.max((r.states[k][i] - want[i]).abs());
         }
     }
+    eprintln!("3D reference: {worst:e} abs");
     assert!(worst < 1e-15, "3D reference: {worst:e}");
 }
 
@@ -147,6 +152,7 @@ fn tcst2018_replays_published_closed_loop() {
             worst = worst.max(rel(spine.state()[i], want[i], 1e-3));
         }
     }
+    eprintln!("tcst2018 published closed-loop replay: {worst:e} relative");
     assert!(worst < 1e-10, "closed-loop replay: {worst:e}");
 }
 
@@ -191,6 +197,7 @@ fn replay_3d(file: &str) -> (f64, f64, f64) {
 #[test]
 fn acc2017_replays_published_run_without_noise() {
     let (one, pos, ang) = replay_3d("3d_mpc_published_nonoise_recorded.csv");
+    eprintln!("acc2017 published run: one-step maps {one:e} rel, replay {pos:e} m, {ang:e} rad");
     assert!(one < 1e-12, "one-step maps: {one:e}");
     assert!(pos < 2e-6, "replay position: {pos:e} m");
     assert!(ang < 3e-5, "replay angle: {ang:e} rad");
@@ -201,6 +208,7 @@ fn acc2017_one_step_maps_of_noisy_run() {
     // The noisy run's recorded states include the injected noise, so only the one-step maps
     // (recorded state k−1 → noise-free state k) are comparable.
     let (one, _, _) = replay_3d("3d_mpc_published_withnoise_recorded.csv");
+    eprintln!("acc2017 noisy run: one-step maps {one:e} rel");
     assert!(one < 1e-12, "one-step maps: {one:e}");
 }
 
