@@ -13,7 +13,7 @@
 use arrayvec::ArrayVec;
 
 use crate::error::SpineError;
-use crate::params::{CableKind, MAX_NODES, MAX_VERTEBRAE, ModelKind, SpineParams, Variant};
+use crate::params::{CableKind, CableSpec, MAX_NODES, MAX_VERTEBRAE, ModelKind, SpineParams, Variant};
 use crate::scalar::Real;
 
 /// Largest state vector (10 vertebrae × 12 states).
@@ -320,9 +320,11 @@ impl SpineModel {
         Ok(())
     }
 
-    fn poses<S: Real>(&self, x: &[S], shift_for_legacy_tension: bool) -> Poses<S> {
-        let mut poses = Poses::new();
-        poses.push(BodyPose::fixed());
+    /// Fill `kin` with the pose of every body and the world position and velocity of every
+    /// node at state `x`. Filled in place: an `ArrayVec` moves its whole capacity.
+    fn fill_kinematics<S: Real>(&self, x: &[S], shift_for_legacy_tension: bool, kin: &mut Kinematics<S>) {
+        kin.poses.clear();
+        kin.poses.push(BodyPose::fixed());
         let n = self.n_bodies();
         let d = self.dof;
         for b in 0..n {
@@ -335,38 +337,54 @@ impl SpineModel {
                 for i in 0..d {
                     qs[i] = if q[i].value().abs() < 1e-8 { q[i] + 1e-6 } else { q[i] };
                 }
-                poses.push(BodyPose::spatial(&qs[..d], qd));
+                kin.poses.push(BodyPose::spatial(&qs[..d], qd));
             } else {
-                poses.push(if d == 3 {
+                kin.poses.push(if d == 3 {
                     BodyPose::planar(q, qd)
                 } else {
                     BodyPose::spatial(q, qd)
                 });
             }
         }
-        poses
+        kin.r.clear();
+        kin.v.clear();
+        let z = S::zero();
+        for pose in kin.poses.iter() {
+            let mut r = [[z; 3]; MAX_NODES];
+            let mut v = [[z; 3]; MAX_NODES];
+            for (j, t) in self.nodes.iter().enumerate() {
+                r[j] = pose.node_position(t);
+                v[j] = pose.node_velocity(t);
+            }
+            kin.r.push(r);
+            kin.v.push(v);
+        }
+    }
+
+    fn kinematics<S: Real>(&self, x: &[S], shift_for_legacy_tension: bool) -> Kinematics<S> {
+        let mut kin = Kinematics::new();
+        self.fill_kinematics(x, shift_for_legacy_tension, &mut kin);
+        kin
     }
 
     /// Cable lengths L, m, at state `x`.
     pub fn cable_lengths<S: Real>(&self, x: &[S], out: &mut [S]) {
-        let poses = self.poses(x, false);
+        let kin = self.kinematics(x, false);
         for (c, cable) in self.params.cables.iter().enumerate() {
-            let rl = poses[cable.lower.body].node_position(&self.nodes[cable.lower.node]);
-            let ru = poses[cable.upper.body].node_position(&self.nodes[cable.upper.node]);
-            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
+            let d = kin.chord(cable);
             out[c] = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         }
     }
 
     /// Cable length rates L̇, m/s, at state `x` (both ends' velocities: `d·(v_u − v_l)/L`).
     pub fn cable_length_rates<S: Real>(&self, x: &[S], out: &mut [S]) {
-        let poses = self.poses(x, false);
+        let kin = self.kinematics(x, false);
         for (c, cable) in self.params.cables.iter().enumerate() {
-            let (pl, pu) = (&poses[cable.lower.body], &poses[cable.upper.body]);
-            let (tl, tu) = (&self.nodes[cable.lower.node], &self.nodes[cable.upper.node]);
-            let (rl, ru) = (pl.node_position(tl), pu.node_position(tu));
-            let (vl, vu) = (pl.node_velocity(tl), pu.node_velocity(tu));
-            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
+            let d = kin.chord(cable);
+            let (vl, vu) = (
+                kin.v[cable.lower.body][cable.lower.node],
+                kin.v[cable.upper.body][cable.upper.node],
+            );
             let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             out[c] = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
         }
@@ -374,28 +392,26 @@ impl SpineModel {
 
     /// World position of body-frame point `t` of body `body` (0 = fixed), generic for AD.
     pub fn node_positions_generic<S: Real>(&self, x: &[S], body: usize, t: &[f64; 3]) -> [S; 3] {
-        let poses = self.poses(x, false);
-        poses[body].node_position(t)
+        let kin = self.kinematics(x, false);
+        kin.poses[body].node_position(t)
     }
 
     /// Total mechanical energy of the physical model at (x, u), J: kinetic `Σ ½ m |ṙ_j|²`,
     /// gravitational `Σ m g z_j`, elastic `Σ ½ k (L − L0)²` over taut cables. With c = 0 the
     /// physical variant conserves it (the legacy variants do not: §9 items 1-2).
     pub fn energy(&self, x: &[f64], u: &[f64]) -> f64 {
-        let poses = self.poses(x, false);
+        let kin = self.kinematics(x, false);
         let m = self.params.node_mass;
         let mut e = 0.0;
         for b in 1..=self.n_bodies() {
-            for t in &self.nodes {
-                let r = poses[b].node_position(t);
-                let v = poses[b].node_velocity(t);
+            for j in 0..self.nodes.len() {
+                let (r, v) = (kin.r[b][j], kin.v[b][j]);
                 e += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + m * self.params.gravity * r[2];
             }
         }
-        let mut l = [0.0; MAX_CABLES];
-        self.cable_lengths(x, &mut l[..self.n_cables()]);
-        for c in 0..self.n_cables() {
-            let stretch = l[c] - u[c];
+        for (c, cable) in self.params.cables.iter().enumerate() {
+            let d = kin.chord(cable);
+            let stretch = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - u[c];
             if stretch > 0.0 {
                 e += 0.5 * self.params.stiffness * stretch * stretch;
             }
@@ -405,9 +421,9 @@ impl SpineModel {
 
     /// Node positions in the world frame, body by body (the fixed vertebra first), m.
     pub fn node_positions(&self, x: &[f64]) -> Vec<Vec<[f64; 3]>> {
-        let poses = self.poses(x, false);
+        let kin = self.kinematics(x, false);
         (0..=self.n_bodies())
-            .map(|b| self.nodes.iter().map(|t| poses[b].node_position(t)).collect())
+            .map(|b| kin.r[b][..self.nodes.len()].to_vec())
             .collect()
     }
 
@@ -415,107 +431,107 @@ impl SpineModel {
     /// original's `k(L − L0) + c L̇` values, which act as force densities (N/m).
     pub fn tensions<S: Real>(&self, x: &[S], u: &[S], out: &mut [S]) {
         let legacy3d = self.params.variant == Variant::Acc2017;
-        let poses = self.poses(x, legacy3d);
-        self.tensions_at(&poses, u, out);
+        let kin = self.kinematics(x, legacy3d);
+        for (i, cable) in self.params.cables.iter().enumerate() {
+            let d = kin.chord(cable);
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            out[i] = self.tension_law(&kin, cable, i, &d, len, u);
+        }
     }
 
-    fn tensions_at<S: Real>(&self, poses: &Poses<S>, u: &[S], out: &mut [S]) {
+    /// The variant's tension of cable `i` with chord `d` and length `len`.
+    #[inline]
+    fn tension_law<S: Real>(&self, kin: &Kinematics<S>, cable: &CableSpec, i: usize, d: &V3<S>, len: S, u: &[S]) -> S {
         let (k, c) = (self.params.stiffness, self.params.damping);
-        for (i, cable) in self.params.cables.iter().enumerate() {
-            let (pl, pu) = (&poses[cable.lower.body], &poses[cable.upper.body]);
-            let (tl, tu) = (&self.nodes[cable.lower.node], &self.nodes[cable.upper.node]);
-            let (rl, ru) = (pl.node_position(tl), pu.node_position(tu));
-            let vu = pu.node_velocity(tu);
-            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
-            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let stretch = len - u[i];
-            out[i] = match self.params.variant {
-                Variant::Physical => {
-                    if positive_or_nan(stretch.value()) {
-                        let vl = pl.node_velocity(tl);
-                        let rate = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
-                        let t = stretch * k + rate * c;
-                        if positive_or_nan(t.value()) { t } else { S::zero() }
-                    } else {
-                        S::zero()
-                    }
+        let stretch = len - u[i];
+        let vu = kin.v[cable.upper.body][cable.upper.node];
+        match self.params.variant {
+            Variant::Physical => {
+                if positive_or_nan(stretch.value()) {
+                    let vl = kin.v[cable.lower.body][cable.lower.node];
+                    let rate = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
+                    let t = stretch * k + rate * c;
+                    if positive_or_nan(t.value()) { t } else { S::zero() }
+                } else {
+                    S::zero()
                 }
-                Variant::Tcst2018 => {
-                    // Rectified on the total (§2.2): a slack cable extending fast still pulls.
+            }
+            Variant::Tcst2018 => {
+                // Rectified on the total (§2.2): a slack cable extending fast still pulls.
+                let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
+                let t = stretch * k + rate * c;
+                if non_negative_or_nan(t.value()) { t } else { S::zero() }
+            }
+            Variant::Acc2017 => {
+                // Slack variable first, damping from the upper vertebra only (§3.3).
+                if non_negative_or_nan(stretch.value()) {
                     let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
                     let t = stretch * k + rate * c;
-                    if non_negative_or_nan(t.value()) { t } else { S::zero() }
+                    if positive_or_nan(t.value()) { t } else { S::zero() }
+                } else {
+                    S::zero()
                 }
-                Variant::Acc2017 => {
-                    // Slack variable first, damping from the upper vertebra only (§3.3).
-                    if non_negative_or_nan(stretch.value()) {
-                        let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
-                        let t = stretch * k + rate * c;
-                        if positive_or_nan(t.value()) { t } else { S::zero() }
-                    } else {
-                        S::zero()
-                    }
-                }
-            };
+            }
         }
     }
 
     /// Accelerations q̈ of every body under given cable tensions, written to `qdd`
     /// (`dof` entries per body, bottom first).
     pub fn accelerations_from_tensions<S: Real>(&self, x: &[S], tension: &[S], qdd: &mut [S]) {
-        let poses = self.poses(x, false);
-        self.accelerations_at(&poses, tension, qdd);
-    }
-
-    fn accelerations_at<S: Real>(&self, poses: &Poses<S>, tension: &[S], qdd: &mut [S]) {
-        let n = self.n_bodies();
-        let z = S::zero();
-        // Per body: Σ F_j and Φ = Σ F_j t_jᵀ of the cable forces on its nodes.
-        let mut f_sum: Stack<[S; 3], MAX_BODIES> = (0..=n).map(|_| [z; 3]).collect();
-        let mut phi: Stack<M3<S>, MAX_BODIES> = (0..=n).map(|_| [[z; 3]; 3]).collect();
-        let physical = self.params.variant == Variant::Physical;
-        let acc2017 = self.params.variant == Variant::Acc2017;
+        let mut kin = Kinematics::new();
+        self.fill_kinematics(x, false, &mut kin);
+        let mut loads = Loads::new(self.n_bodies());
         for (i, cable) in self.params.cables.iter().enumerate() {
-            let (tl, tu) = (&self.nodes[cable.lower.node], &self.nodes[cable.upper.node]);
-            let rl = poses[cable.lower.body].node_position(tl);
-            let ru = poses[cable.upper.body].node_position(tu);
-            let d = [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]];
-            // Physical: magnitude T along the unit vector. Legacy: T times the raw vector.
-            let scale = if physical {
-                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                tension[i] / len
+            let d = kin.chord(cable);
+            let scale = if self.params.variant == Variant::Physical {
+                tension[i] / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
             } else {
                 tension[i]
             };
-            let f = [d[0] * scale, d[1] * scale, d[2] * scale];
-            let (bu, bl) = (cable.upper.body, cable.lower.body);
-            for a in 0..3 {
-                f_sum[bu][a] -= f[a];
-                for b in 0..3 {
-                    phi[bu][a][b] -= f[a] * tu[b];
-                }
+            self.apply_cable(&mut loads, cable, &d, scale);
+        }
+        self.body_accelerations(&kin, &loads, qdd);
+    }
+
+    /// Add a cable's force `scale · d` (d = chord from lower to upper node) to both bodies:
+    /// `−scale·d` on the upper node, `+scale·d` on the lower one.
+    #[inline]
+    fn apply_cable<S: Real>(&self, loads: &mut Loads<S>, cable: &CableSpec, d: &V3<S>, scale: S) {
+        let f = [d[0] * scale, d[1] * scale, d[2] * scale];
+        let (bu, bl) = (cable.upper.body, cable.lower.body);
+        let (tl, tu) = (&self.nodes[cable.lower.node], &self.nodes[cable.upper.node]);
+        for a in 0..3 {
+            loads.f_sum[bu][a] -= f[a];
+            for b in 0..3 {
+                loads.phi[bu][a][b] -= f[a] * tu[b];
             }
-            // acc2017 omits the saddle cables' reaction on the lower vertebra (§3.4).
-            let reacts = !(acc2017 && cable.kind == CableKind::Saddle);
-            if bl > 0 && reacts {
-                for a in 0..3 {
-                    f_sum[bl][a] += f[a];
-                    for b in 0..3 {
-                        phi[bl][a][b] += f[a] * tl[b];
-                    }
+        }
+        // acc2017 omits the saddle cables' reaction on the lower vertebra (§3.4).
+        let reacts = !(self.params.variant == Variant::Acc2017 && cable.kind == CableKind::Saddle);
+        if bl > 0 && reacts {
+            for a in 0..3 {
+                loads.f_sum[bl][a] += f[a];
+                for b in 0..3 {
+                    loads.phi[bl][a][b] += f[a] * tl[b];
                 }
             }
         }
+    }
+
+    /// Solve every body's `M q̈ = Q − b` given its cable loads.
+    fn body_accelerations<S: Real>(&self, kin: &Kinematics<S>, loads: &Loads<S>, qdd: &mut [S]) {
+        let z = S::zero();
         let m = self.params.node_mass;
         let mg = m * self.params.gravity;
         let n_nodes = self.nodes.len() as f64;
         let s1 = &self.first_moment;
         let s2 = &self.second_moment;
         let d = self.dof;
-        let n_ang = d - self.axes.len();
         let n_tr = self.axes.len();
-        for b in 0..n {
-            let pose = &poses[b + 1];
+        let n_ang = d - n_tr;
+        for b in 0..self.n_bodies() {
+            let pose = &kin.poses[b + 1];
+            let (f_sum, phi) = (&loads.f_sum[b + 1], &loads.phi[b + 1]);
             // Mass matrix and right-hand side Q − b, dof × dof.
             let mut mm = [[z; 6]; 6];
             let mut rhs = [z; 6];
@@ -532,9 +548,16 @@ impl SpineModel {
                     mm[i][n_tr + a] = v;
                     mm[n_tr + a][i] = v;
                 }
-                rhs[i] = f_sum[b + 1][ax] - ws[ax] * m;
+                rhs[i] = f_sum[ax] - ws[ax] * m;
                 if ax == 2 {
                     rhs[i] -= S::cst(mg * n_nodes);
+                }
+            }
+            // ∂_a Rot · Π and W · Π, shared by the mass matrix and the bias terms.
+            let mut w_pi = [[z; 3]; 3];
+            for i in 0..3 {
+                for kk in 0..3 {
+                    w_pi[i][kk] = pose.w[i][0] * s2[kk][0] + pose.w[i][1] * s2[kk][1] + pose.w[i][2] * s2[kk][2];
                 }
             }
             for a in 0..n_ang {
@@ -545,10 +568,7 @@ impl SpineModel {
                     let mut acc = z;
                     for i in 0..3 {
                         for kk in 0..3 {
-                            let mut row = z;
-                            for l in 0..3 {
-                                row += db[i][l] * s2[kk][l];
-                            }
+                            let row = db[i][0] * s2[kk][0] + db[i][1] * s2[kk][1] + db[i][2] * s2[kk][2];
                             acc += da[i][kk] * row;
                         }
                     }
@@ -560,38 +580,40 @@ impl SpineModel {
                 let mut bias = z;
                 for i in 0..3 {
                     for kk in 0..3 {
-                        q_a += da[i][kk] * phi[b + 1][i][kk];
-                        let mut row = z;
-                        for l in 0..3 {
-                            row += pose.w[i][l] * s2[kk][l];
-                        }
-                        bias += da[i][kk] * row;
+                        q_a += da[i][kk] * phi[i][kk];
+                        bias += da[i][kk] * w_pi[i][kk];
                     }
                 }
                 rhs[n_tr + a] = q_a - bias * m - ds[a][2] * mg;
             }
             solve_in_place(&mut mm, &mut rhs, d);
-            for i in 0..d {
-                qdd[b * d + i] = rhs[i];
-            }
+            qdd[b * d..(b + 1) * d].copy_from_slice(&rhs[..d]);
         }
     }
 
     /// The continuous dynamics ẋ = f(x, u).
     pub fn derivative<S: Real>(&self, x: &[S], u: &[S], xdot: &mut [S]) {
-        let mut t: Stack<S, MAX_CABLES> = zeros(self.n_cables());
-        let nc = self.n_cables();
+        let mut qdd: Stack<S, { MAX_STATES / 2 }> = zeros(self.n_states() / 2);
         if self.params.variant == Variant::Acc2017 {
             // The tensions see the shifted coordinates (§3.3): a second set of poses.
-            self.tensions(x, u, &mut t[..nc]);
-            self.derivative_with_tensions(x, &t[..nc], xdot);
-            return;
+            let mut t: Stack<S, MAX_CABLES> = zeros(self.n_cables());
+            self.tensions(x, u, &mut t);
+            self.accelerations_from_tensions(x, &t, &mut qdd);
+        } else {
+            // One pass over the cables gives each tension and its force.
+            let mut kin = Kinematics::new();
+            self.fill_kinematics(x, false, &mut kin);
+            let mut loads = Loads::new(self.n_bodies());
+            let physical = self.params.variant == Variant::Physical;
+            for (i, cable) in self.params.cables.iter().enumerate() {
+                let d = kin.chord(cable);
+                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let t = self.tension_law(&kin, cable, i, &d, len, u);
+                let scale = if physical { t / len } else { t };
+                self.apply_cable(&mut loads, cable, &d, scale);
+            }
+            self.body_accelerations(&kin, &loads, &mut qdd);
         }
-        // One set of poses serves both the tensions and the accelerations.
-        let poses = self.poses(x, false);
-        self.tensions_at(&poses, u, &mut t[..nc]);
-        let mut qdd: Stack<S, { MAX_STATES / 2 }> = zeros(self.n_states() / 2);
-        self.accelerations_at(&poses, &t[..nc], &mut qdd);
         self.write_derivative(x, &qdd, xdot);
     }
 
@@ -611,6 +633,49 @@ impl SpineModel {
         let mut qdd: Stack<S, { MAX_STATES / 2 }> = zeros(self.n_states() / 2);
         self.accelerations_from_tensions(x, tension, &mut qdd);
         self.write_derivative(x, &qdd, xdot);
+    }
+}
+
+/// Poses and world node kinematics of every body at one state.
+struct Kinematics<S: Real> {
+    poses: Poses<S>,
+    /// World node positions, per body (fixed first).
+    r: Stack<[V3<S>; MAX_NODES], MAX_BODIES>,
+    /// World node velocities, per body.
+    v: Stack<[V3<S>; MAX_NODES], MAX_BODIES>,
+}
+
+impl<S: Real> Kinematics<S> {
+    fn new() -> Self {
+        Self {
+            poses: Poses::new(),
+            r: Stack::new(),
+            v: Stack::new(),
+        }
+    }
+
+    /// The chord `r_upper − r_lower` of a cable.
+    #[inline]
+    fn chord(&self, cable: &CableSpec) -> V3<S> {
+        let rl = self.r[cable.lower.body][cable.lower.node];
+        let ru = self.r[cable.upper.body][cable.upper.node];
+        [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]]
+    }
+}
+
+/// Cable loads on every body: `Σ F_j` and `Φ = Σ F_j t_jᵀ` over its nodes.
+struct Loads<S: Real> {
+    f_sum: Stack<V3<S>, MAX_BODIES>,
+    phi: Stack<M3<S>, MAX_BODIES>,
+}
+
+impl<S: Real> Loads<S> {
+    fn new(n_bodies: usize) -> Self {
+        let z = S::zero();
+        Self {
+            f_sum: (0..=n_bodies).map(|_| [z; 3]).collect(),
+            phi: (0..=n_bodies).map(|_| [[z; 3]; 3]).collect(),
+        }
     }
 }
 
