@@ -169,7 +169,7 @@ pub struct SpineParams {
     /// (the physical 3D model's fastest mode is about −8,200 1/s: RK4 needs h < 3.4e-4).
     pub internal_step: f64,
     /// Internal steps per control period (the disturbance is applied at the end of each).
-    /// Default 10.
+    /// Default: a 1 ms control period, so 1 in 2D (h = 1e-3) and 10 in 3D (h = 1e-4).
     pub control_substeps: u32,
     /// Distance from the Euler singularity |G| = π/2 at which a 3D pose is refused, rad.
     /// Default 1e-3.
@@ -190,7 +190,7 @@ pub const MAX_NODES: usize = 8;
 
 impl SpineParams {
     /// The original 2D model (§2): inverted-Y vertebra of 4 nodes, 4 cables, k = 2000, c = 50,
-    /// node mass 0.034 kg, g = 9.8, physical variant, RK4 at h = 1e-3 s.
+    /// node mass 0.034 kg, g = 9.8, physical variant, RK4 at h = 1e-3 s, 1 ms control period.
     pub fn spine2d() -> Self {
         let b = LEG_HALF_WIDTH;
         let h2 = HALF_HEIGHT;
@@ -219,7 +219,7 @@ impl SpineParams {
             variant: Variant::Physical,
             integrator: Integrator::Rk4,
             internal_step: 1e-3,
-            control_substeps: 10,
+            control_substeps: 1,
             euler_margin: 1e-3,
             noise: NoiseParams::spine2d(),
         }
@@ -227,7 +227,7 @@ impl SpineParams {
 
     /// The original 3D model (§3) with `n` moving vertebrae: 5 nodes per vertebra, 8 cables per
     /// vertebra pair (bottom pair first), k = 2000, c = 100, node mass 0.03408 kg, g = 9.81,
-    /// physical variant, RK4 at h = 1e-4 s.
+    /// physical variant, RK4 at h = 1e-4 s, 1 ms control period (10 internal steps).
     pub fn spine3d(n: usize) -> Self {
         let b = LEG_HALF_WIDTH;
         let h2 = HALF_HEIGHT;

@@ -144,9 +144,13 @@ impl Task {
                 SpineParams::acc2017()
             }
         };
+        let mut params = params;
+        let reference = bending_reference(name.model(), params.vertebrae, name.timing());
+        // One control step per reference sample: the control period is the sample spacing.
+        let substeps = (reference.dt / params.internal_step).round();
+        debug_assert!((substeps * params.internal_step - reference.dt).abs() < 1e-12 * reference.dt);
+        params.control_substeps = substeps as u32;
         let model = SpineModel::new(params.clone())?;
-        let n = model.n_bodies();
-        let reference = bending_reference(name.model(), n, name.timing());
         let reference_inputs: Vec<Vec<f64>> = model
             .inverse_statics_along(&reference.states, &StaticsOptions::default())?
             .into_iter()

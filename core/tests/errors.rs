@@ -250,12 +250,27 @@ fn unknown_task_name_lists_the_known_ones() {
 
 #[test]
 fn tasks_start_in_equilibrium_with_their_reference_input() {
-    for name in [TaskName::Bend2d, TaskName::Bend3d, TaskName::Bend3dPaper] {
+    for name in TaskName::ALL {
         let task = Task::new(name, 3).unwrap();
+        assert!(
+            (task.control_period() - task.reference.dt).abs() < 1e-15,
+            "{name}: control period"
+        );
+        if matches!(
+            name,
+            TaskName::Bend2dPaper | TaskName::Bend2dLegacy | TaskName::Bend3dLegacy
+        ) {
+            // These start with the paper's reference velocities or the legacy law.
+            continue;
+        }
         let model = SpineModel::new(task.params.clone()).unwrap();
         let mut xd = vec![0.0; model.n_states()];
         model.derivative(&task.initial_state, &task.initial_rest_lengths, &mut xd);
         assert!(xd.iter().all(|a| a.abs() < 1e-9), "{name}: {xd:?}");
         assert_eq!(task.reference_inputs.len(), task.reference.len());
+        assert!(
+            (task.control_period() - task.reference.dt).abs() < 1e-15,
+            "{name}: control period"
+        );
     }
 }
