@@ -13,7 +13,7 @@
 use arrayvec::ArrayVec;
 
 use crate::error::SpineError;
-use crate::params::{CableKind, CableSpec, MAX_NODES, MAX_VERTEBRAE, ModelKind, SpineParams, Variant};
+use crate::params::{CableKind, CableSpec, MAX_NODES, MAX_VERTEBRAE, ModelKind, NodeRef, SpineParams, Variant};
 use crate::scalar::Real;
 
 /// Largest state vector (10 vertebrae × 12 states).
@@ -37,13 +37,26 @@ type Poses<S> = Stack<BodyPose<S>, MAX_BODIES>;
 type V3<S> = [S; 3];
 type M3<S> = [[S; 3]; 3];
 
+/// `b · c` for b with the sparsity of R2 (entries (0,0) (0,2) (1,1) (2,0) (2,2)) and c with
+/// that of R1 ((0,0) (1,1) (1,2) (2,1) (2,2)).
 #[inline]
-fn m3_mul<S: Real>(a: &M3<S>, b: &M3<S>) -> M3<S> {
+fn mul_r2_r1<S: Real>(b: &M3<S>, c: &M3<S>) -> M3<S> {
+    let z = S::zero();
+    [
+        [b[0][0] * c[0][0], b[0][2] * c[2][1], b[0][2] * c[2][2]],
+        [z, b[1][1] * c[1][1], b[1][1] * c[1][2]],
+        [b[2][0] * c[0][0], b[2][2] * c[2][1], b[2][2] * c[2][2]],
+    ]
+}
+
+/// `a · x` for a with the sparsity of R3 (entries (0,0) (0,1) (1,0) (1,1) (2,2)).
+#[inline]
+fn mul_r3<S: Real>(a: &M3<S>, x: &M3<S>) -> M3<S> {
     let mut r = [[S::zero(); 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            r[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
-        }
+    for j in 0..3 {
+        r[0][j] = a[0][0] * x[0][j] + a[0][1] * x[1][j];
+        r[1][j] = a[1][0] * x[0][j] + a[1][1] * x[1][j];
+        r[2][j] = a[2][2] * x[2][j];
     }
     r
 }
@@ -132,19 +145,24 @@ impl<S: Real> BodyPose<S> {
         let r3 = [[cp, sp, z], [-sp, cp, z], [z, z, one]];
         let r3d = [[-sp, cp, z], [-cp, -sp, z], [z, z, z]];
         let r3dd = [[-cp, -sp, z], [sp, -cp, z], [z, z, z]];
-        let r21 = m3_mul(&r2, &r1);
-        let rot = m3_mul(&r3, &r21);
-        let r3r2 = m3_mul(&r3, &r2);
-        let d_t = m3_mul(&r3r2, &r1d);
-        let r3r2d = m3_mul(&r3, &r2d);
-        let d_g = m3_mul(&r3r2d, &r1);
-        let d_p = m3_mul(&r3d, &r21);
-        let d_tt = m3_mul(&r3r2, &r1dd);
-        let d_gg = m3_mul(&m3_mul(&r3, &r2dd), &r1);
-        let d_pp = m3_mul(&r3dd, &r21);
-        let d_tg = m3_mul(&r3r2d, &r1d);
-        let d_tp = m3_mul(&m3_mul(&r3d, &r2), &r1d);
-        let d_gp = m3_mul(&m3_mul(&r3d, &r2d), &r1);
+        // Products of the factors through their sparsity (R2-type × R1-type needs 8 products,
+        // R3-type × dense 15), a third of the cost of dense 3×3 products.
+        let bc00 = mul_r2_r1(&r2, &r1);
+        let bc01 = mul_r2_r1(&r2, &r1d);
+        let bc10 = mul_r2_r1(&r2d, &r1);
+        let bc02 = mul_r2_r1(&r2, &r1dd);
+        let bc20 = mul_r2_r1(&r2dd, &r1);
+        let bc11 = mul_r2_r1(&r2d, &r1d);
+        let rot = mul_r3(&r3, &bc00);
+        let d_t = mul_r3(&r3, &bc01);
+        let d_g = mul_r3(&r3, &bc10);
+        let d_p = mul_r3(&r3d, &bc00);
+        let d_tt = mul_r3(&r3, &bc02);
+        let d_gg = mul_r3(&r3, &bc20);
+        let d_pp = mul_r3(&r3dd, &bc00);
+        let d_tg = mul_r3(&r3, &bc11);
+        let d_tp = mul_r3(&r3d, &bc01);
+        let d_gp = mul_r3(&r3d, &bc10);
         let (a, b, c) = (qd[3], qd[4], qd[5]);
         let mut omega = [[z; 3]; 3];
         let mut w = [[z; 3]; 3];
@@ -194,6 +212,8 @@ pub struct SpineModel {
     axes: &'static [usize],
     /// Degrees of freedom per moving body.
     dof: usize,
+    /// Whether the node table's first moment vanishes (translation and rotation decouple).
+    decoupled: bool,
 }
 
 impl SpineModel {
@@ -226,6 +246,7 @@ impl SpineModel {
             ModelKind::Spine3d => (&[0, 1, 2], 6),
         };
         debug_assert!(nodes.len() <= MAX_NODES);
+        let decoupled = first_moment.iter().all(|&v| v == 0.0);
         Ok(Self {
             params,
             nodes,
@@ -233,6 +254,7 @@ impl SpineModel {
             second_moment,
             axes,
             dof,
+            decoupled,
         })
     }
 
@@ -348,16 +370,12 @@ impl SpineModel {
         }
         kin.r.clear();
         kin.v.clear();
-        let z = S::zero();
+        kin.nodes_per_body = self.nodes.len();
         for pose in kin.poses.iter() {
-            let mut r = [[z; 3]; MAX_NODES];
-            let mut v = [[z; 3]; MAX_NODES];
-            for (j, t) in self.nodes.iter().enumerate() {
-                r[j] = pose.node_position(t);
-                v[j] = pose.node_velocity(t);
+            for t in &self.nodes {
+                kin.r.push(pose.node_position(t));
+                kin.v.push(pose.node_velocity(t));
             }
-            kin.r.push(r);
-            kin.v.push(v);
         }
     }
 
@@ -381,10 +399,7 @@ impl SpineModel {
         let kin = self.kinematics(x, false);
         for (c, cable) in self.params.cables.iter().enumerate() {
             let d = kin.chord(cable);
-            let (vl, vu) = (
-                kin.v[cable.lower.body][cable.lower.node],
-                kin.v[cable.upper.body][cable.upper.node],
-            );
+            let (vl, vu) = (kin.v[kin.at(&cable.lower)], kin.v[kin.at(&cable.upper)]);
             let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             out[c] = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
         }
@@ -405,7 +420,7 @@ impl SpineModel {
         let mut e = 0.0;
         for b in 1..=self.n_bodies() {
             for j in 0..self.nodes.len() {
-                let (r, v) = (kin.r[b][j], kin.v[b][j]);
+                let (r, v) = (kin.r[b * self.nodes.len() + j], kin.v[b * self.nodes.len() + j]);
                 e += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + m * self.params.gravity * r[2];
             }
         }
@@ -422,9 +437,7 @@ impl SpineModel {
     /// Node positions in the world frame, body by body (the fixed vertebra first), m.
     pub fn node_positions(&self, x: &[f64]) -> Vec<Vec<[f64; 3]>> {
         let kin = self.kinematics(x, false);
-        (0..=self.n_bodies())
-            .map(|b| kin.r[b][..self.nodes.len()].to_vec())
-            .collect()
+        kin.r.chunks(self.nodes.len()).map(<[_]>::to_vec).collect()
     }
 
     /// Cable tensions at (x, u) by the variant's rule. Physical: N. Legacy variants: the
@@ -444,11 +457,11 @@ impl SpineModel {
     fn tension_law<S: Real>(&self, kin: &Kinematics<S>, cable: &CableSpec, i: usize, d: &V3<S>, len: S, u: &[S]) -> S {
         let (k, c) = (self.params.stiffness, self.params.damping);
         let stretch = len - u[i];
-        let vu = kin.v[cable.upper.body][cable.upper.node];
+        let vu = kin.v[kin.at(&cable.upper)];
         match self.params.variant {
             Variant::Physical => {
                 if positive_or_nan(stretch.value()) {
-                    let vl = kin.v[cable.lower.body][cable.lower.node];
+                    let vl = kin.v[kin.at(&cable.lower)];
                     let rate = (d[0] * (vu[0] - vl[0]) + d[1] * (vu[1] - vl[1]) + d[2] * (vu[2] - vl[2])) / len;
                     let t = stretch * k + rate * c;
                     if positive_or_nan(t.value()) { t } else { S::zero() }
@@ -586,8 +599,26 @@ impl SpineModel {
                 }
                 rhs[n_tr + a] = q_a - bias * m - ds[a][2] * mg;
             }
-            solve_in_place(&mut mm, &mut rhs, d);
-            qdd[b * d..(b + 1) * d].copy_from_slice(&rhs[..d]);
+            if self.decoupled {
+                // Σ t_j = 0: translation and rotation decouple, so the translational rows are a
+                // division by the total mass and only the angular block needs a solve.
+                for i in 0..n_tr {
+                    qdd[b * d + i] = rhs[i] * (1.0 / (m * n_nodes));
+                }
+                let mut ma = [[z; 6]; 6];
+                let mut ra = [z; 6];
+                for a in 0..n_ang {
+                    ra[a] = rhs[n_tr + a];
+                    for bb in 0..n_ang {
+                        ma[a][bb] = mm[n_tr + a][n_tr + bb];
+                    }
+                }
+                solve_in_place(&mut ma, &mut ra, n_ang);
+                qdd[b * d + n_tr..(b + 1) * d].copy_from_slice(&ra[..n_ang]);
+            } else {
+                solve_in_place(&mut mm, &mut rhs, d);
+                qdd[b * d..(b + 1) * d].copy_from_slice(&rhs[..d]);
+            }
         }
     }
 
@@ -639,10 +670,11 @@ impl SpineModel {
 /// Poses and world node kinematics of every body at one state.
 struct Kinematics<S: Real> {
     poses: Poses<S>,
-    /// World node positions, per body (fixed first).
-    r: Stack<[V3<S>; MAX_NODES], MAX_BODIES>,
-    /// World node velocities, per body.
-    v: Stack<[V3<S>; MAX_NODES], MAX_BODIES>,
+    /// World node positions, body-major (fixed body first): index `body · nodes_per_body + node`.
+    r: Stack<V3<S>, { MAX_BODIES * MAX_NODES }>,
+    /// World node velocities, same layout.
+    v: Stack<V3<S>, { MAX_BODIES * MAX_NODES }>,
+    nodes_per_body: usize,
 }
 
 impl<S: Real> Kinematics<S> {
@@ -651,14 +683,20 @@ impl<S: Real> Kinematics<S> {
             poses: Poses::new(),
             r: Stack::new(),
             v: Stack::new(),
+            nodes_per_body: 0,
         }
+    }
+
+    #[inline]
+    fn at(&self, node: &NodeRef) -> usize {
+        node.body * self.nodes_per_body + node.node
     }
 
     /// The chord `r_upper − r_lower` of a cable.
     #[inline]
     fn chord(&self, cable: &CableSpec) -> V3<S> {
-        let rl = self.r[cable.lower.body][cable.lower.node];
-        let ru = self.r[cable.upper.body][cable.upper.node];
+        let rl = self.r[self.at(&cable.lower)];
+        let ru = self.r[self.at(&cable.upper)];
         [ru[0] - rl[0], ru[1] - rl[1], ru[2] - rl[2]]
     }
 }
@@ -697,8 +735,10 @@ fn non_negative_or_nan(v: f64) -> bool {
 /// needed; at the singularity the division produces a non-finite state that the caller rejects.
 #[inline]
 fn solve_in_place<S: Real>(m: &mut [[S; 6]; 6], rhs: &mut [S; 6], n: usize) {
+    let mut inv_pivot = [S::zero(); 6];
     for k in 0..n {
         let inv = S::cst(1.0) / m[k][k];
+        inv_pivot[k] = inv;
         for i in k + 1..n {
             let f = m[i][k] * inv;
             for j in k + 1..n {
@@ -714,6 +754,6 @@ fn solve_in_place<S: Real>(m: &mut [[S; 6]; 6], rhs: &mut [S; 6], n: usize) {
         for j in k + 1..n {
             acc -= m[k][j] * rhs[j];
         }
-        rhs[k] = acc / m[k][k];
+        rhs[k] = acc * inv_pivot[k];
     }
 }
