@@ -1,1 +1,23 @@
-//! FMI adapter (placeholder until the FMU issue lands).
+//! # ultraspine-fmu
+//!
+//! FMI 2.0 and FMI 3.0 co-simulation FMUs of the ULTRA Spine (`UltraSpine2D`, `UltraSpine3D`)
+//! over `ultraspine-core`. One shared library exports both C APIs (`fmi2*` and `fmi3*`); it is
+//! copied into each FMU under the model identifier, and the GUID / instantiation token picks
+//! the model at instantiation. See `fmu/README.md` for the design.
+//!
+//! * [`vars`]: the variable table, the single source of the model descriptions.
+//! * [`instance`]: the version-independent instance (state machine, dispatch, step, FMU
+//!   state, derivatives); [`serial`]: the serialized FMU-state format.
+//! * [`fmi2`], [`fmi3`]: the C APIs (guarded, checked, translating only).
+//! * [`xml`]: the model-description generator.
+
+pub mod ffi;
+pub mod fmi2;
+pub mod fmi3;
+pub mod instance;
+pub mod serial;
+pub mod vars;
+pub mod xml;
+
+pub use instance::{Instance, Status};
+pub use vars::{Kind, ModelId, Variable, variables};

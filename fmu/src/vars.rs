@@ -1,0 +1,654 @@
+//! The variable table: the single source of every variable's name, value reference,
+//! causality, variability, type, unit and start value. The model descriptions in
+//! `modelDescription/` are generated from it (`cargo run -p xtask -- xml`) and a test parses
+//! them back and compares them with it; the FMI layer decodes value references with
+//! [`Kind::from_vr`], the inverse of [`Kind::vr`].
+
+use ultraspine_core::{Integrator, SpineModel, SpineParams, StaticsOptions, Variant};
+
+/// Which of the two FMUs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ModelId {
+    /// `UltraSpine2D`: the planar spine, one moving vertebra.
+    Spine2D,
+    /// `UltraSpine3D`: the spatial spine with the published three moving vertebrae.
+    Spine3D,
+}
+
+impl ModelId {
+    /// Both models.
+    pub const ALL: [ModelId; 2] = [ModelId::Spine2D, ModelId::Spine3D];
+
+    /// The modelIdentifier (and binary name).
+    pub fn identifier(self) -> &'static str {
+        match self {
+            ModelId::Spine2D => "UltraSpine2D",
+            ModelId::Spine3D => "UltraSpine3D",
+        }
+    }
+
+    /// The FMI 2 GUID / FMI 3 instantiation token. It selects the model at instantiation, so
+    /// one shared library serves both FMUs.
+    pub fn token(self) -> &'static str {
+        match self {
+            ModelId::Spine2D => "{5b1d6c2e-8f0a-4d3b-9a51-2d0000000002}",
+            ModelId::Spine3D => "{5b1d6c2e-8f0a-4d3b-9a51-3d0000000003}",
+        }
+    }
+
+    /// The model whose token is `token`.
+    pub fn from_token(token: &str) -> Option<ModelId> {
+        Self::ALL.into_iter().find(|m| m.token() == token)
+    }
+
+    /// The physical-variant parameters (every FMU default).
+    pub fn physical_params(self) -> SpineParams {
+        match self {
+            ModelId::Spine2D => SpineParams::spine2d(),
+            ModelId::Spine3D => SpineParams::spine3d(3),
+        }
+    }
+
+    /// The legacy-variant parameters (`tcst2018` / `acc2017`).
+    pub fn legacy_params(self) -> SpineParams {
+        match self {
+            ModelId::Spine2D => SpineParams::tcst2018(),
+            ModelId::Spine3D => SpineParams::acc2017(),
+        }
+    }
+
+    /// Number of states.
+    pub fn n_states(self) -> usize {
+        self.physical_params().n_states()
+    }
+
+    /// Number of cables (= inputs).
+    pub fn n_cables(self) -> usize {
+        self.physical_params().n_cables()
+    }
+
+    /// Unit of state entry `i` (0-based).
+    pub fn state_unit(self, i: usize) -> &'static str {
+        let dof = match self {
+            ModelId::Spine2D => 3,
+            ModelId::Spine3D => 6,
+        };
+        let k = i % (2 * dof);
+        let (velocity, coord) = (k >= dof, k % dof);
+        let angle = match self {
+            ModelId::Spine2D => coord == 2,
+            ModelId::Spine3D => coord >= 3,
+        };
+        match (angle, velocity) {
+            (false, false) => "m",
+            (true, false) => "rad",
+            (false, true) => "m/s",
+            (true, true) => "rad/s",
+        }
+    }
+
+    /// Unit of the derivative of state entry `i`.
+    pub fn derivative_unit(self, i: usize) -> &'static str {
+        match self.state_unit(i) {
+            "m" => "m/s",
+            "rad" => "rad/s",
+            "m/s" => "m/s2",
+            _ => "rad/s2",
+        }
+    }
+
+    /// Label of state entry `i` (for descriptions).
+    pub fn state_label(self, i: usize) -> String {
+        match self {
+            ModelId::Spine2D => ["x", "z", "theta", "dx/dt", "dz/dt", "dtheta/dt"][i].to_string(),
+            ModelId::Spine3D => {
+                let names = ["x", "y", "z", "T", "G", "P"];
+                let (b, k) = (i / 12 + 1, i % 12);
+                if k < 6 {
+                    format!("vertebra {b} {}", names[k])
+                } else {
+                    format!("vertebra {b} d{}/dt", names[k - 6])
+                }
+            }
+        }
+    }
+
+    /// Start values of the rest lengths: the inverse-statics rest lengths of the physical
+    /// model at the rest pose (every tension at least 5 N, minimum sum of squared tensions),
+    /// for both models. Falls back to the nominal r0 if the solver fails (it does not for the
+    /// shipped geometry; a test checks that).
+    pub fn start_rest_lengths(self) -> Vec<f64> {
+        let p = self.physical_params();
+        let nominal = p.nominal_rest_lengths();
+        match SpineModel::new(p) {
+            Ok(m) => m
+                .inverse_statics(&m.rest_state(), &StaticsOptions::default())
+                .map(|s| s.rest_lengths)
+                .unwrap_or(nominal),
+            Err(_) => nominal,
+        }
+    }
+
+    /// Start value of `initial_state`: the rest pose at rest.
+    pub fn start_state(self) -> Vec<f64> {
+        let p = self.physical_params();
+        match SpineModel::new(p) {
+            Ok(m) => m.rest_state(),
+            Err(_) => vec![0.0; self.n_states()],
+        }
+    }
+
+    /// Default experiment: (stop time, communication step), s.
+    pub fn default_experiment(self) -> (f64, f64) {
+        match self {
+            ModelId::Spine2D => (1.0, 1e-2),
+            ModelId::Spine3D => (0.2, 1e-3),
+        }
+    }
+}
+
+/// What a value reference designates. Indices are 0-based here; names are 1-based.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// `time`, the independent variable.
+    Time,
+    /// `stiffness`, N/m (tunable).
+    Stiffness,
+    /// `damping`, N s/m (tunable).
+    Damping,
+    /// `gravity`, m/s².
+    Gravity,
+    /// `node_mass`, kg.
+    NodeMass,
+    /// `internal_step`, s.
+    InternalStep,
+    /// `variant`: 0 physical, 1 legacy.
+    Variant,
+    /// `integrator`: 0 Euler, 1 RK4, 2 legacy staging.
+    Integrator,
+    /// `noise_seed`.
+    NoiseSeed,
+    /// `noise` (Boolean).
+    Noise,
+    /// `rest_length[j]`, input, m.
+    RestLength(usize),
+    /// `state[i]`, output.
+    State(usize),
+    /// `tension[j]`, output, N.
+    Tension(usize),
+    /// `cable_length[j]`, output, m.
+    CableLength(usize),
+    /// `initial_state[i]`, parameter.
+    InitialState(usize),
+    /// `der(state[i])`, local: the time derivative of the state (for directional derivatives).
+    Derivative(usize),
+}
+
+/// FMI causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// independent
+    Independent,
+    /// parameter
+    Parameter,
+    /// input
+    Input,
+    /// output
+    Output,
+    /// local
+    Local,
+}
+
+/// FMI variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// fixed
+    Fixed,
+    /// tunable
+    Tunable,
+    /// continuous
+    Continuous,
+}
+
+/// FMI initial.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    /// exact
+    Exact,
+    /// calculated
+    Calculated,
+}
+
+/// Base type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VarType {
+    /// FMI 2 Real / FMI 3 Float64.
+    Real,
+    /// FMI 2 Integer / FMI 3 Int32.
+    Integer,
+    /// Boolean.
+    Boolean,
+}
+
+/// A start value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Start {
+    /// No start value.
+    None,
+    /// A real start value.
+    Real(f64),
+    /// An integer start value.
+    Integer(i32),
+    /// A Boolean start value.
+    Boolean(bool),
+}
+
+/// One row of the variable table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variable {
+    /// Name (structured naming, indices from 1).
+    pub name: String,
+    /// Value reference.
+    pub vr: u32,
+    /// What it designates.
+    pub kind: Kind,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// `initial` attribute, if written.
+    pub initial: Option<Initial>,
+    /// Type.
+    pub ty: VarType,
+    /// Start value.
+    pub start: Start,
+    /// Unit name (one of [`UNITS`]).
+    pub unit: Option<&'static str>,
+    /// Description.
+    pub description: String,
+}
+
+/// The unit definitions: name and SI base exponents (kg, m, s, rad).
+pub const UNITS: &[(&str, [i32; 4])] = &[
+    ("s", [0, 0, 1, 0]),
+    ("m", [0, 1, 0, 0]),
+    ("rad", [0, 0, 0, 1]),
+    ("m/s", [0, 1, -1, 0]),
+    ("rad/s", [0, 0, -1, 1]),
+    ("m/s2", [0, 1, -2, 0]),
+    ("rad/s2", [0, 0, -2, 1]),
+    ("kg", [1, 0, 0, 0]),
+    ("N", [1, 1, -2, 0]),
+    ("N/m", [1, 0, -2, 0]),
+    ("N.s/m", [1, 0, -1, 0]),
+];
+
+const VR_STIFFNESS: u32 = 1;
+const VR_DAMPING: u32 = 2;
+const VR_GRAVITY: u32 = 3;
+const VR_NODE_MASS: u32 = 4;
+const VR_INTERNAL_STEP: u32 = 5;
+const VR_VARIANT: u32 = 6;
+const VR_INTEGRATOR: u32 = 7;
+const VR_NOISE_SEED: u32 = 8;
+const VR_NOISE: u32 = 9;
+/// Block bases of the indexed variables (block size 1000 > any count).
+const BLOCK: u32 = 1000;
+const B_REST: u32 = 1000;
+const B_STATE: u32 = 2000;
+const B_TENSION: u32 = 3000;
+const B_LENGTH: u32 = 4000;
+const B_INITIAL: u32 = 5000;
+const B_DERIVATIVE: u32 = 6000;
+
+impl Kind {
+    /// The value reference.
+    pub fn vr(self) -> u32 {
+        match self {
+            Kind::Time => 0,
+            Kind::Stiffness => VR_STIFFNESS,
+            Kind::Damping => VR_DAMPING,
+            Kind::Gravity => VR_GRAVITY,
+            Kind::NodeMass => VR_NODE_MASS,
+            Kind::InternalStep => VR_INTERNAL_STEP,
+            Kind::Variant => VR_VARIANT,
+            Kind::Integrator => VR_INTEGRATOR,
+            Kind::NoiseSeed => VR_NOISE_SEED,
+            Kind::Noise => VR_NOISE,
+            Kind::RestLength(j) => B_REST + j as u32,
+            Kind::State(i) => B_STATE + i as u32,
+            Kind::Tension(j) => B_TENSION + j as u32,
+            Kind::CableLength(j) => B_LENGTH + j as u32,
+            Kind::InitialState(i) => B_INITIAL + i as u32,
+            Kind::Derivative(i) => B_DERIVATIVE + i as u32,
+        }
+    }
+
+    /// Decode a value reference of `model` (None if it designates nothing).
+    #[inline]
+    pub fn from_vr(model: ModelId, vr: u32, n_states: usize, n_cables: usize) -> Option<Kind> {
+        let _ = model;
+        let (block, idx) = (vr / BLOCK * BLOCK, (vr % BLOCK) as usize);
+        Some(match block {
+            0 => match vr {
+                0 => Kind::Time,
+                VR_STIFFNESS => Kind::Stiffness,
+                VR_DAMPING => Kind::Damping,
+                VR_GRAVITY => Kind::Gravity,
+                VR_NODE_MASS => Kind::NodeMass,
+                VR_INTERNAL_STEP => Kind::InternalStep,
+                VR_VARIANT => Kind::Variant,
+                VR_INTEGRATOR => Kind::Integrator,
+                VR_NOISE_SEED => Kind::NoiseSeed,
+                VR_NOISE => Kind::Noise,
+                _ => return None,
+            },
+            B_REST if idx < n_cables => Kind::RestLength(idx),
+            B_STATE if idx < n_states => Kind::State(idx),
+            B_TENSION if idx < n_cables => Kind::Tension(idx),
+            B_LENGTH if idx < n_cables => Kind::CableLength(idx),
+            B_INITIAL if idx < n_states => Kind::InitialState(idx),
+            B_DERIVATIVE if idx < n_states => Kind::Derivative(idx),
+            _ => return None,
+        })
+    }
+
+    /// The variable name.
+    pub fn name(self) -> String {
+        match self {
+            Kind::Time => "time".into(),
+            Kind::Stiffness => "stiffness".into(),
+            Kind::Damping => "damping".into(),
+            Kind::Gravity => "gravity".into(),
+            Kind::NodeMass => "node_mass".into(),
+            Kind::InternalStep => "internal_step".into(),
+            Kind::Variant => "variant".into(),
+            Kind::Integrator => "integrator".into(),
+            Kind::NoiseSeed => "noise_seed".into(),
+            Kind::Noise => "noise".into(),
+            Kind::RestLength(j) => format!("rest_length[{}]", j + 1),
+            Kind::State(i) => format!("state[{}]", i + 1),
+            Kind::Tension(j) => format!("tension[{}]", j + 1),
+            Kind::CableLength(j) => format!("cable_length[{}]", j + 1),
+            Kind::InitialState(i) => format!("initial_state[{}]", i + 1),
+            Kind::Derivative(i) => format!("der(state[{}])", i + 1),
+        }
+    }
+
+    /// The base type.
+    pub fn ty(self) -> VarType {
+        match self {
+            Kind::Variant | Kind::Integrator | Kind::NoiseSeed => VarType::Integer,
+            Kind::Noise => VarType::Boolean,
+            _ => VarType::Real,
+        }
+    }
+}
+
+/// Integer code of a variant (the `variant` parameter).
+pub fn variant_code(v: Variant) -> i32 {
+    match v {
+        Variant::Physical => 0,
+        _ => 1,
+    }
+}
+
+/// Integer code of an integrator (the `integrator` parameter).
+pub fn integrator_code(i: Integrator) -> i32 {
+    match i {
+        Integrator::Euler => 0,
+        Integrator::Rk4 => 1,
+        Integrator::LegacyStaging => 2,
+    }
+}
+
+/// The integrator of a code.
+pub fn integrator_from_code(code: i32) -> Option<Integrator> {
+    match code {
+        0 => Some(Integrator::Euler),
+        1 => Some(Integrator::Rk4),
+        2 => Some(Integrator::LegacyStaging),
+        _ => None,
+    }
+}
+
+/// The full variable table of `model`, in ModelVariables order.
+pub fn variables(model: ModelId) -> Vec<Variable> {
+    let p = model.physical_params();
+    let (ns, nc) = (p.n_states(), p.n_cables());
+    let rest = model.start_rest_lengths();
+    let x0 = model.start_state();
+    let mut v = Vec::new();
+    let mut push = |kind: Kind,
+                    causality: Causality,
+                    variability: Variability,
+                    initial: Option<Initial>,
+                    start: Start,
+                    unit: Option<&'static str>,
+                    description: String| {
+        v.push(Variable {
+            name: kind.name(),
+            vr: kind.vr(),
+            kind,
+            causality,
+            variability,
+            initial,
+            ty: kind.ty(),
+            start,
+            unit,
+            description,
+        })
+    };
+    use Causality::*;
+    use Variability::*;
+    let par = Some(Initial::Exact);
+    let calc = Some(Initial::Calculated);
+    push(
+        Kind::Time,
+        Independent,
+        Continuous,
+        None,
+        Start::None,
+        Some("s"),
+        "Simulation time".into(),
+    );
+    push(
+        Kind::Stiffness,
+        Parameter,
+        Tunable,
+        par,
+        Start::Real(p.stiffness),
+        Some("N/m"),
+        "Cable stiffness k".into(),
+    );
+    push(
+        Kind::Damping,
+        Parameter,
+        Tunable,
+        par,
+        Start::Real(p.damping),
+        Some("N.s/m"),
+        "Cable damping c".into(),
+    );
+    push(
+        Kind::Gravity,
+        Parameter,
+        Fixed,
+        par,
+        Start::Real(p.gravity),
+        Some("m/s2"),
+        "Gravitational acceleration along -z".into(),
+    );
+    push(
+        Kind::NodeMass,
+        Parameter,
+        Fixed,
+        par,
+        Start::Real(p.node_mass),
+        Some("kg"),
+        "Mass of every node".into(),
+    );
+    push(
+        Kind::InternalStep,
+        Parameter,
+        Fixed,
+        par,
+        Start::Real(p.internal_step),
+        Some("s"),
+        "Fixed internal integration step h".into(),
+    );
+    push(
+        Kind::Variant,
+        Parameter,
+        Fixed,
+        par,
+        Start::Integer(variant_code(p.variant)),
+        None,
+        format!(
+            "Cable law: 0 physical, 1 legacy ({})",
+            match model {
+                ModelId::Spine2D => "tcst2018",
+                ModelId::Spine3D => "acc2017",
+            }
+        ),
+    );
+    push(
+        Kind::Integrator,
+        Parameter,
+        Fixed,
+        par,
+        Start::Integer(integrator_code(p.integrator)),
+        None,
+        "Integrator: 0 forward Euler, 1 RK4, 2 legacy staging".into(),
+    );
+    push(
+        Kind::Noise,
+        Parameter,
+        Fixed,
+        par,
+        Start::Boolean(p.noise.enabled),
+        None,
+        "Additive seeded state disturbance after every control period".into(),
+    );
+    push(
+        Kind::NoiseSeed,
+        Parameter,
+        Fixed,
+        par,
+        Start::Integer(p.noise.seed as i32),
+        None,
+        "Seed of the disturbance (>= 0)".into(),
+    );
+    for j in 0..nc {
+        push(
+            Kind::RestLength(j),
+            Input,
+            Continuous,
+            None,
+            Start::Real(rest[j]),
+            Some("m"),
+            format!("Rest length of cable {}", j + 1),
+        );
+    }
+    for i in 0..ns {
+        push(
+            Kind::State(i),
+            Output,
+            Continuous,
+            calc,
+            Start::None,
+            Some(model.state_unit(i)),
+            format!("State: {}", model.state_label(i)),
+        );
+    }
+    for j in 0..nc {
+        push(
+            Kind::Tension(j),
+            Output,
+            Continuous,
+            calc,
+            Start::None,
+            Some("N"),
+            format!("Tension of cable {}", j + 1),
+        );
+    }
+    for j in 0..nc {
+        push(
+            Kind::CableLength(j),
+            Output,
+            Continuous,
+            calc,
+            Start::None,
+            Some("m"),
+            format!("Length of cable {}", j + 1),
+        );
+    }
+    for i in 0..ns {
+        push(
+            Kind::InitialState(i),
+            Parameter,
+            Fixed,
+            par,
+            Start::Real(x0[i]),
+            Some(model.state_unit(i)),
+            format!("Initial state: {}", model.state_label(i)),
+        );
+    }
+    for i in 0..ns {
+        push(
+            Kind::Derivative(i),
+            Local,
+            Continuous,
+            calc,
+            Start::None,
+            Some(model.derivative_unit(i)),
+            format!("Time derivative of state[{}]", i + 1),
+        );
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vr_decoding_inverts_the_table() {
+        for m in ModelId::ALL {
+            let (ns, nc) = (m.n_states(), m.n_cables());
+            let table = variables(m);
+            assert_eq!(table.len(), 10 + 3 * nc + 3 * ns);
+            for v in &table {
+                assert_eq!(Kind::from_vr(m, v.vr, ns, nc), Some(v.kind), "{}", v.name);
+            }
+            let known: std::collections::HashSet<u32> = table.iter().map(|v| v.vr).collect();
+            assert_eq!(known.len(), table.len(), "value references are unique");
+            for vr in 0..8000 {
+                if !known.contains(&vr) {
+                    assert_eq!(Kind::from_vr(m, vr, ns, nc), None, "vr {vr}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn start_rest_lengths_come_from_inverse_statics() {
+        for m in ModelId::ALL {
+            let p = m.physical_params();
+            let model = SpineModel::new(p.clone()).unwrap();
+            let s = model
+                .inverse_statics(&model.rest_state(), &StaticsOptions::default())
+                .unwrap();
+            assert_eq!(m.start_rest_lengths(), s.rest_lengths);
+            assert!(s.rest_lengths.iter().all(|&r| r > 0.0));
+        }
+    }
+
+    #[test]
+    fn tokens_select_models() {
+        for m in ModelId::ALL {
+            assert_eq!(ModelId::from_token(m.token()), Some(m));
+        }
+        assert_eq!(ModelId::from_token("{nope}"), None);
+    }
+}

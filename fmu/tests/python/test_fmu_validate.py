@@ -1,0 +1,149 @@
+"""Static checks of the packaged FMUs: fmpy validation, capability flags as each version
+spells them, archive layout, the exported symbol set, and the glibc floor."""
+
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+
+import pytest
+from fmpy.validation import validate_fmu
+
+from fmu_helpers import CASES, fmu_path
+
+FMI2_FUNCTIONS = """
+fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
+fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode fmi2Terminate fmi2Reset
+fmi2GetReal fmi2GetInteger fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger fmi2SetBoolean
+fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate fmi2SerializedFMUstateSize
+fmi2SerializeFMUstate fmi2DeSerializeFMUstate fmi2GetDirectionalDerivative
+fmi2SetRealInputDerivatives fmi2GetRealOutputDerivatives fmi2DoStep fmi2CancelStep fmi2GetStatus
+fmi2GetRealStatus fmi2GetIntegerStatus fmi2GetBooleanStatus fmi2GetStringStatus
+fmi2EnterEventMode fmi2NewDiscreteStates fmi2EnterContinuousTimeMode fmi2CompletedIntegratorStep
+fmi2SetTime fmi2SetContinuousStates fmi2GetDerivatives fmi2GetEventIndicators
+fmi2GetContinuousStates fmi2GetNominalsOfContinuousStates
+""".split()
+
+FMI3_FUNCTIONS = """
+fmi3GetVersion fmi3SetDebugLogging fmi3InstantiateModelExchange fmi3InstantiateCoSimulation
+fmi3InstantiateScheduledExecution fmi3FreeInstance fmi3EnterInitializationMode
+fmi3ExitInitializationMode fmi3EnterEventMode fmi3Terminate fmi3Reset
+fmi3GetFloat32 fmi3GetFloat64 fmi3GetInt8 fmi3GetUInt8 fmi3GetInt16 fmi3GetUInt16 fmi3GetInt32
+fmi3GetUInt32 fmi3GetInt64 fmi3GetUInt64 fmi3GetBoolean fmi3GetString fmi3GetBinary fmi3GetClock
+fmi3SetFloat32 fmi3SetFloat64 fmi3SetInt8 fmi3SetUInt8 fmi3SetInt16 fmi3SetUInt16 fmi3SetInt32
+fmi3SetUInt32 fmi3SetInt64 fmi3SetUInt64 fmi3SetBoolean fmi3SetString fmi3SetBinary fmi3SetClock
+fmi3GetNumberOfVariableDependencies fmi3GetVariableDependencies fmi3GetFMUState fmi3SetFMUState
+fmi3FreeFMUState fmi3SerializedFMUStateSize fmi3SerializeFMUState fmi3DeserializeFMUState
+fmi3GetDirectionalDerivative fmi3GetAdjointDerivative fmi3EnterConfigurationMode
+fmi3ExitConfigurationMode fmi3GetIntervalDecimal fmi3GetIntervalFraction fmi3GetShiftDecimal
+fmi3GetShiftFraction fmi3SetIntervalDecimal fmi3SetIntervalFraction fmi3SetShiftDecimal
+fmi3SetShiftFraction fmi3EvaluateDiscreteStates fmi3UpdateDiscreteStates
+fmi3EnterContinuousTimeMode fmi3CompletedIntegratorStep fmi3SetTime fmi3SetContinuousStates
+fmi3GetContinuousStateDerivatives fmi3GetEventIndicators fmi3GetContinuousStates
+fmi3GetNominalsOfContinuousStates fmi3GetNumberOfEventIndicators fmi3GetNumberOfContinuousStates
+fmi3EnterStepMode fmi3GetOutputDerivatives fmi3DoStep fmi3ActivateModelPartition
+""".split()
+
+# The newest glibc symbol version the binary may need. Built on Debian 12 (glibc 2.36) it
+# needs GLIBC_2.35 (libm `hypot`); see fmu/README.md for lowering the floor.
+GLIBC_MAX = (2, 35)
+
+
+def test_function_lists_are_complete():
+    assert len(set(FMI2_FUNCTIONS)) == 44  # 34 co-simulation + 10 model exchange
+    assert len(set(FMI3_FUNCTIONS)) == 75
+
+
+@pytest.mark.parametrize("version,model", CASES)
+def test_fmpy_validate_finds_no_problems(version, model):
+    assert validate_fmu(fmu_path(version, model)) == []
+
+
+@pytest.mark.parametrize("version,model", CASES)
+def test_fmpy_validate_cli(version, model):
+    r = subprocess.run([sys.executable, "-m", "fmpy", "validate", fmu_path(version, model)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "No problems found." in r.stdout
+
+
+@pytest.mark.parametrize("version,model", CASES)
+def test_archive_layout(version, model):
+    platform = "linux64" if version == "fmi2" else "x86_64-linux"
+    with zipfile.ZipFile(fmu_path(version, model)) as z:
+        names = set(z.namelist())
+        assert all("\\" not in n for n in names)
+        assert all(i.compress_type in (zipfile.ZIP_DEFLATED, zipfile.ZIP_STORED) for i in z.infolist())
+        for required in [
+            "modelDescription.xml",
+            f"binaries/{platform}/{model}.so",
+            "documentation/index.html",
+            "documentation/licenses/license.txt",
+            f"extra/org.ultraspine.reference/{model}_ref.csv",
+        ]:
+            assert required in names, required
+        assert not any(n.startswith("binaries/") and platform not in n for n in names)
+
+
+@pytest.mark.parametrize("version,model", CASES)
+def test_capability_flags_spelled_per_version(version, model):
+    with zipfile.ZipFile(fmu_path(version, model)) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    cs = root.find("CoSimulation").attrib
+    me = root.find("ModelExchange").attrib
+    assert cs["modelIdentifier"] == model and me["modelIdentifier"] == model
+    if version == "fmi2":
+        assert root.attrib["fmiVersion"] == "2.0"
+        expected_true = [
+            "canHandleVariableCommunicationStepSize",
+            "canGetAndSetFMUstate",
+            "canSerializeFMUstate",
+            "providesDirectionalDerivative",
+            "canNotUseMemoryManagementFunctions",
+        ]
+    else:
+        assert root.attrib["fmiVersion"] == "3.0"
+        expected_true = [
+            "canHandleVariableCommunicationStepSize",
+            "canGetAndSetFMUState",
+            "canSerializeFMUState",
+            "providesDirectionalDerivatives",
+            "providesAdjointDerivatives",
+        ]
+    for flag in expected_true:
+        assert cs.get(flag) == "true", flag
+        if flag not in ("canHandleVariableCommunicationStepSize",):
+            assert me.get(flag) == "true", flag
+    assert cs["canBeInstantiatedOnlyOncePerProcess"] == "false"
+    assert cs["needsExecutionTool"] == "false"
+    assert root.find("DefaultExperiment") is not None
+
+
+def _binary(tmp_path, version, model):
+    platform = "linux64" if version == "fmi2" else "x86_64-linux"
+    with zipfile.ZipFile(fmu_path(version, model)) as z:
+        p = tmp_path / f"{model}.so"
+        p.write_bytes(z.read(f"binaries/{platform}/{model}.so"))
+    return p
+
+
+@pytest.mark.parametrize("version,model", CASES)
+def test_exported_symbols_are_exactly_the_fmi_functions(tmp_path, version, model):
+    lib = _binary(tmp_path, version, model)
+    r = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True)
+    symbols = {line.split()[-1] for line in r.stdout.splitlines() if line.split()[1] in "TtWwDdBbRr"}
+    assert symbols == set(FMI2_FUNCTIONS) | set(FMI3_FUNCTIONS), symbols ^ (set(FMI2_FUNCTIONS) | set(FMI3_FUNCTIONS))
+
+
+@pytest.mark.parametrize("version,model", CASES[:1])
+def test_glibc_floor_and_needed_libraries(tmp_path, version, model, record_property):
+    lib = _binary(tmp_path, version, model)
+    r = subprocess.run(["objdump", "-T", str(lib)], capture_output=True, text=True, check=True)
+    versions = {tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_([0-9.]+)", r.stdout)}
+    newest = max(versions)
+    record_property("glibc", ".".join(map(str, newest)))
+    print(f"binary needs GLIBC_{'.'.join(map(str, newest))}")
+    assert newest <= GLIBC_MAX
+    d = subprocess.run(["readelf", "-d", str(lib)], capture_output=True, text=True, check=True).stdout
+    needed = set(re.findall(r"Shared library: \[([^\]]+)\]", d))
+    assert needed <= {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-x86-64.so.2"}, needed
