@@ -1,0 +1,50 @@
+//! Typed errors of the controllers. A QP that is not solved is *not* an error: the MPC
+//! policies fall back and report it in [`crate::Diagnostics`].
+
+use thiserror::Error;
+use ultraspine_core::SpineError;
+
+/// Misuse of a policy or of the runner.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ControlError {
+    /// A vector has the wrong length for the task the policy was built for.
+    #[error("{what} has length {got}, expected {expected}")]
+    Dimension {
+        /// Which vector.
+        what: &'static str,
+        /// The expected length.
+        expected: usize,
+        /// The given length.
+        got: usize,
+    },
+    /// An observation entry is NaN or infinite.
+    #[error("observation {what}[{index}] is not finite: {value}")]
+    NonFinite {
+        /// Which vector.
+        what: &'static str,
+        /// Its index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The observation's task is not the kind of task the policy was built for.
+    #[error("task mismatch: {0}")]
+    TaskMismatch(String),
+    /// A configuration value is out of range.
+    #[error("invalid configuration `{field}`: {message}")]
+    InvalidConfig {
+        /// The field.
+        field: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+    /// No built-in policy of this name.
+    #[error("unknown policy `{0}` (built-in: smoothing-mpc, reference-mpc, feedforward, zero-change)")]
+    UnknownPolicy(String),
+    /// The QP could not be set up at all (a bug or a degenerate model; never a per-step status).
+    #[error("QP setup failed: {0}")]
+    QpSetup(String),
+    /// The model refused something (from the core).
+    #[error(transparent)]
+    Model(#[from] SpineError),
+}

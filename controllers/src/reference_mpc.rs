@@ -1,0 +1,289 @@
+//! Controller 2 of the seed (§II.C): MPC tracking the state reference *and* the
+//! inverse-statics reference input.
+//!
+//! At step t, with A, B, c the exact linearisation of one control period at (x_t, u_{t−1}):
+//!
+//! ```text
+//! min  Σ_{k=1}^{N−1} ‖x_k − r_{t+k}‖²_Q + ‖x_N − r_{t+N}‖²_P + Σ_{k=0}^{N−1} ‖u_k − ū_{t+k}‖²_R + ρ Σ_k σ_k
+//! s.t. x_{k+1} = A x_k + B u_k + c,  x_0 = x_t
+//!      u_min ≤ u_k ≤ u_max
+//!      z_i(x_k) − z_{i−1}(x_k) ≥ h/2 − σ_k,  σ_k ≥ 0      (k = 1..N, every vertebra; z_0 = 0)
+//! ```
+//!
+//! r is the state reference, ū the inverse-statics rest lengths (`task.reference_input`).
+//! The collision bound is soft with one ℓ∞ slack σ_k per stage at the linear price ρ
+//! ([`ReferenceMpcConfig::slack_penalty`], per metre of violation): an exact penalty, so
+//! the solution is the hard-constrained one whenever that exists (ρ is orders of magnitude
+//! above the constraint's multipliers, which are of the order of the tracking gradient
+//! 2·Q·e ≈ 1e-2 per metre), and a least-violation solution otherwise. The cost carries no
+//! term on x_0 (it is fixed). The whole objective is multiplied by
+//! [`ReferenceMpcConfig::cost_scale`], which leaves the optimum unchanged and brings errors of
+//! millimetres to O(1) for the solver's tolerances.
+
+use std::time::Instant;
+
+use ultraspine_core::{HALF_HEIGHT, Task};
+
+use crate::error::ControlError;
+use crate::mpc::{AffineModel, MpcCore};
+use crate::policy::{Action, Diagnostics, Observation, Policy, elapsed};
+use crate::qp::{Assembly, QpProblem, QpSolver, SolverOptions};
+
+/// Settings of [`ReferenceMpc`]; the defaults are the seed's.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReferenceMpcConfig {
+    /// Horizon N (control steps). Default 4.
+    pub horizon: usize,
+    /// Stage state weight, Q = q·I (velocities included). Default 1.
+    pub q: f64,
+    /// Terminal state weight, P = p·I. Default 1.
+    pub p: f64,
+    /// Input weight, R = r·I. Default 2.
+    pub r: f64,
+    /// Optional per-state scaling of Q and P (Q = q·diag(w), P = p·diag(w)), one entry per
+    /// state. Default `None` (the identity, the seed's choice).
+    pub state_weights: Option<Vec<f64>>,
+    /// Smallest rest length, m. Default 5e-3: the seed's 0 is not allowed by the physical
+    /// model (rest lengths must stay > 0).
+    pub u_min: f64,
+    /// Largest rest length, m. Default 0.3.
+    pub u_max: f64,
+    /// Smallest height of a vertebra's centre above the one below, m. Default h/2 = 0.075.
+    pub min_height: f64,
+    /// Price of the collision slack per metre of violation (before `cost_scale`). Default 1e3.
+    pub slack_penalty: f64,
+    /// Factor on the whole objective. Default 1e4 (errors in cm are O(1)).
+    pub cost_scale: f64,
+    /// Solver options. Default: [`SolverOptions::default`] with a 1 s time limit.
+    pub solver: SolverOptions,
+}
+
+impl Default for ReferenceMpcConfig {
+    fn default() -> Self {
+        Self {
+            horizon: 4,
+            q: 1.0,
+            p: 1.0,
+            r: 2.0,
+            state_weights: None,
+            u_min: 5e-3,
+            u_max: 0.3,
+            min_height: HALF_HEIGHT,
+            slack_penalty: 1e3,
+            cost_scale: 1e4,
+            solver: SolverOptions {
+                time_limit_s: 1.0,
+                ..SolverOptions::default()
+            },
+        }
+    }
+}
+
+impl ReferenceMpcConfig {
+    fn validate(&self) -> Result<(), ControlError> {
+        for (field, v) in [
+            ("q", self.q),
+            ("p", self.p),
+            ("slack_penalty", self.slack_penalty),
+            ("min_height", self.min_height),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ControlError::InvalidConfig {
+                    field,
+                    message: format!("must be finite and >= 0, got {v}"),
+                });
+            }
+        }
+        for (field, v) in [("r", self.r), ("cost_scale", self.cost_scale)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::InvalidConfig {
+                    field,
+                    message: format!("must be finite and > 0, got {v}"),
+                });
+            }
+        }
+        if let Some(w) = &self.state_weights
+            && w.iter().any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err(ControlError::InvalidConfig {
+                field: "state_weights",
+                message: "every weight must be finite and >= 0".into(),
+            });
+        }
+        self.solver.validate()
+    }
+}
+
+/// The reference-input MPC policy (`reference-mpc`).
+pub struct ReferenceMpc {
+    config: ReferenceMpcConfig,
+    core: MpcCore,
+    asm: Assembly,
+    qp: QpSolver,
+}
+
+impl ReferenceMpc {
+    /// Build the QP once for tasks shaped like `task` (its data is replaced every step).
+    pub fn new(task: &Task, config: ReferenceMpcConfig) -> Result<Self, ControlError> {
+        config.validate()?;
+        let core = MpcCore::new(task, config.horizon, config.u_min, config.u_max, None)?;
+        if let Some(w) = &config.state_weights
+            && w.len() != core.layout.ns
+        {
+            return Err(ControlError::Dimension {
+                what: "state_weights",
+                expected: core.layout.ns,
+                got: w.len(),
+            });
+        }
+        let mut asm = Assembly::default();
+        let m = core.linearize(&task.initial_state);
+        assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
+        let qp = QpSolver::new(&asm, &config.solver)?;
+        Ok(Self { config, core, asm, qp })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ReferenceMpcConfig {
+        &self.config
+    }
+
+    /// The QP as last updated (for a fresh solve or inspection).
+    pub fn problem(&self) -> QpProblem {
+        self.qp.problem()
+    }
+
+    /// (variables, constraint rows) of the QP.
+    pub fn size(&self) -> (usize, usize) {
+        (self.qp.n_vars(), self.qp.n_rows())
+    }
+
+    /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`).
+    pub fn last_solution(&self) -> &[f64] {
+        self.qp.x()
+    }
+
+    /// The last solve's plan: inputs u_0..u_{N−1} and predicted states x_1..x_N.
+    pub fn last_plan(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        self.core.split_plan(self.qp.x())
+    }
+}
+
+/// Slack variables follow the horizon variables: σ_k at `n_core + k − 1`.
+fn assemble(
+    cfg: &ReferenceMpcConfig,
+    core: &MpcCore,
+    asm: &mut Assembly,
+    m: &AffineModel,
+    x0: &[f64],
+    task: &Task,
+    t: usize,
+) {
+    let l = core.layout;
+    let sigma = |k: usize| l.n_core() + k - 1;
+    asm.reset(l.n_core() + l.n, l.n_dynamics_rows());
+    let s = cfg.cost_scale;
+    // Cost: ‖x − r‖²_W = xᵀWx − 2 rᵀW x + const, i.e. P += 2W, q −= 2 W r in ½xᵀPx + qᵀx.
+    for k in 1..=l.n {
+        let w = s * if k < l.n { cfg.q } else { cfg.p };
+        let r = task.reference.state(t + k);
+        for i in 0..l.ns {
+            let w = w * cfg.state_weights.as_ref().map_or(1.0, |v| v[i]);
+            asm.p_entry(l.x(k, i), l.x(k, i), 2.0 * w);
+            asm.q[l.x(k, i)] = -2.0 * w * r[i];
+        }
+        asm.q[sigma(k)] = s * cfg.slack_penalty;
+    }
+    for k in 0..l.n {
+        let ur = task.reference_input(t + k);
+        for j in 0..l.nu {
+            asm.p_entry(l.u(k, j), l.u(k, j), 2.0 * s * cfg.r);
+            asm.q[l.u(k, j)] = -2.0 * s * cfg.r * ur[j];
+        }
+    }
+    core.push_dynamics(asm, m, x0);
+    core.push_input_box(asm, None);
+    let ix = core.index;
+    for k in 1..=l.n {
+        for b in 0..ix.n_bodies {
+            // −z_b + z_{b−1} − σ_k ≤ −h_min
+            let zb = l.x(k, ix.z(b));
+            if b == 0 {
+                asm.ineq(&[(zb, -1.0), (sigma(k), -1.0)], -cfg.min_height);
+            } else {
+                let zl = l.x(k, ix.z(b - 1));
+                asm.ineq(&[(zb, -1.0), (zl, 1.0), (sigma(k), -1.0)], -cfg.min_height);
+            }
+        }
+        asm.ineq(&[(sigma(k), -1.0)], 0.0);
+    }
+}
+
+impl Policy for ReferenceMpc {
+    fn name(&self) -> &str {
+        "reference-mpc"
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        // Deterministic: the seed is unused. Step 0 of `act` also restarts, from its task.
+        self.core.reset();
+    }
+
+    fn act(&mut self, obs: &Observation<'_>) -> Result<Action, ControlError> {
+        let t0 = Instant::now();
+        self.core.check_task(obs.task)?;
+        obs.validate()?;
+        if obs.step == 0 {
+            self.core.restart(obs.task);
+        }
+        let m = self.core.linearize(obs.state);
+        let model_ok = m.a.iter().chain(m.b.iter()).chain(m.c.iter()).all(|v| v.is_finite());
+        let (info, solved) = if model_ok {
+            assemble(
+                &self.config,
+                &self.core,
+                &mut self.asm,
+                &m,
+                obs.state,
+                obs.task,
+                obs.step,
+            );
+            self.qp.update(&self.asm)?;
+            let info = self.qp.solve();
+            let ok = info.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
+            (Some(info), ok)
+        } else {
+            (None, false)
+        };
+        let l = self.core.layout;
+        let (rest_lengths, max_slack) = if solved {
+            let x = self.qp.x();
+            let slack = (1..=l.n).map(|k| x[l.n_core() + k - 1]).fold(0.0, f64::max);
+            (self.core.accept(x), slack)
+        } else {
+            (self.core.fallback(), 0.0)
+        };
+        let diagnostics = match info {
+            Some(info) => Diagnostics {
+                status: info.status,
+                iterations: info.iterations,
+                solve_time_s: info.solve_time_s,
+                act_time_s: elapsed(t0),
+                fallback: !solved,
+                max_slack,
+            },
+            None => Diagnostics {
+                status: crate::policy::SolveStatus::NumericalTrouble,
+                iterations: 0,
+                solve_time_s: 0.0,
+                act_time_s: elapsed(t0),
+                fallback: true,
+                max_slack: 0.0,
+            },
+        };
+        Ok(Action {
+            rest_lengths,
+            diagnostics,
+        })
+    }
+}

@@ -1,0 +1,273 @@
+//! The closed-loop runner: task + policy (+ noise) → trajectory, inputs, diagnostics and
+//! [`Metrics`]. This is the one place tracking metrics are computed; the benchmark, the
+//! Gymnasium environment and the examples call it.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+use ultraspine_core::{HALF_HEIGHT, Spine, SpineError, SpineModel, Task};
+
+use crate::error::ControlError;
+use crate::mpc::StateIndex;
+use crate::policy::{Diagnostics, Observation, Policy};
+
+/// How to run an episode.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct RunOptions {
+    /// `Some(seed)`: the plant adds the task model's §8 noise, seeded; `None`: no noise.
+    pub noise_seed: Option<u64>,
+    /// Seed passed to `Policy::reset`.
+    pub policy_seed: u64,
+    /// Run only this many control steps (default: `task.steps`).
+    pub steps: Option<usize>,
+    /// The limits counted by [`Metrics::constraint_violations`].
+    pub limits: ConstraintLimits,
+}
+
+/// Physical limits the runner checks on every applied input and every reached state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstraintLimits {
+    /// Smallest rest length, m (default 0: a rest length must stay positive).
+    pub rest_length_min: f64,
+    /// Largest rest length, m (default 0.3, the seed's input bound).
+    pub rest_length_max: f64,
+    /// Smallest height of a vertebra's centre above the one below (the fixed one at z = 0),
+    /// m: below it the centre node meets the lower vertebra's top node (default h/2 = 0.075).
+    pub min_height: f64,
+    /// Tolerance on every check (default 1e-6 m).
+    pub tolerance: f64,
+}
+
+impl Default for ConstraintLimits {
+    fn default() -> Self {
+        Self {
+            rest_length_min: 0.0,
+            rest_length_max: 0.3,
+            min_height: HALF_HEIGHT,
+            tolerance: 1e-6,
+        }
+    }
+}
+
+/// Metrics of one episode (field names as product.md §5). Errors are compared at the states
+/// reached after each control step, k = 1..=steps, against `task.reference.state(k)`; the
+/// initial state (k = 0) is the reference's and is left out.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Task name.
+    pub task: String,
+    /// Policy name.
+    pub policy: String,
+    /// Whether the plant was disturbed by the §8 noise.
+    pub noise: bool,
+    /// The noise seed, if any.
+    pub seed: Option<u64>,
+    /// Control steps run.
+    pub steps: usize,
+    /// Top vertebra: RMS over the episode of the centre's distance from the reference, m.
+    pub top_rms_position_error_m: f64,
+    /// Top vertebra: largest distance, m.
+    pub top_max_position_error_m: f64,
+    /// Top vertebra: distance at the end, m.
+    pub top_final_position_error_m: f64,
+    /// Top vertebra: RMS bending-angle error (2D θ, 3D G), rad.
+    pub top_rms_angle_error_rad: f64,
+    /// Top vertebra: largest absolute bending-angle error, rad.
+    pub top_max_angle_error_rad: f64,
+    /// Top vertebra: bending-angle error at the end, rad.
+    pub top_final_angle_error_rad: f64,
+    /// RMS position error of every vertebra, bottom first, m.
+    pub rms_position_error_m: Vec<f64>,
+    /// Largest position error of every vertebra, m.
+    pub max_position_error_m: Vec<f64>,
+    /// Final position error of every vertebra, m.
+    pub final_position_error_m: Vec<f64>,
+    /// RMS bending-angle error of every vertebra, rad.
+    pub rms_angle_error_rad: Vec<f64>,
+    /// Mean wall time of `act`, s (measured by the runner around the call).
+    pub mean_act_time_s: f64,
+    /// 95th percentile of the `act` time, s.
+    pub p95_act_time_s: f64,
+    /// Largest `act` time, s.
+    pub max_act_time_s: f64,
+    /// Mean solver iterations per step (0 for baselines).
+    pub mean_iterations: f64,
+    /// Steps whose QP was not solved (the policy fell back).
+    pub solver_failures: usize,
+    /// Checks of [`ConstraintLimits`] that failed: one per (step, cable) with a rest length
+    /// out of bounds, plus one per (step, vertebra) below the minimum height.
+    pub constraint_violations: usize,
+}
+
+/// A finished episode.
+#[derive(Clone, Debug)]
+pub struct Episode {
+    /// States x_0..x_T (T = steps).
+    pub states: Vec<Vec<f64>>,
+    /// Applied rest lengths u_0..u_{T−1}.
+    pub inputs: Vec<Vec<f64>>,
+    /// The policy's diagnostics per step.
+    pub diagnostics: Vec<Diagnostics>,
+    /// Wall time of each `act` call measured by the runner, s.
+    pub act_times_s: Vec<f64>,
+    /// The metrics.
+    pub metrics: Metrics,
+}
+
+/// Why an episode stopped.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RunError {
+    /// The policy refused the observation.
+    #[error("policy failed at step {step}: {source}")]
+    Policy {
+        /// Control step.
+        step: usize,
+        /// The policy's error.
+        source: ControlError,
+    },
+    /// The plant refused the action or diverged.
+    #[error("plant failed at step {step}: {source}")]
+    Plant {
+        /// Control step.
+        step: usize,
+        /// The core's error.
+        source: SpineError,
+    },
+}
+
+/// Run `policy` on `task` in closed loop.
+pub fn run_episode(task: &Task, policy: &mut dyn Policy, options: &RunOptions) -> Result<Episode, RunError> {
+    let steps = options.steps.unwrap_or(task.steps);
+    let mut params = task.params.clone();
+    params.noise.enabled = options.noise_seed.is_some();
+    if let Some(seed) = options.noise_seed {
+        params.noise.seed = seed;
+    }
+    let plant_err = |step, source| RunError::Plant { step, source };
+    let mut spine = Spine::with_state(params, &task.initial_state).map_err(|e| plant_err(0, e))?;
+    policy.reset(options.policy_seed);
+    let mut states = Vec::with_capacity(steps + 1);
+    let mut inputs = Vec::with_capacity(steps);
+    let mut diagnostics = Vec::with_capacity(steps);
+    let mut act_times_s = Vec::with_capacity(steps);
+    states.push(spine.state().to_vec());
+    for step in 0..steps {
+        let obs = Observation {
+            state: spine.state(),
+            step,
+            task,
+        };
+        let t0 = Instant::now();
+        let action = policy.act(&obs).map_err(|source| RunError::Policy { step, source })?;
+        act_times_s.push(t0.elapsed().as_secs_f64());
+        spine
+            .control_step(&action.rest_lengths)
+            .map_err(|e| plant_err(step, e))?;
+        states.push(spine.state().to_vec());
+        inputs.push(action.rest_lengths);
+        diagnostics.push(action.diagnostics);
+    }
+    let metrics = compute_metrics(
+        task,
+        policy.name(),
+        options,
+        &states,
+        &inputs,
+        &diagnostics,
+        &act_times_s,
+    );
+    Ok(Episode {
+        states,
+        inputs,
+        diagnostics,
+        act_times_s,
+        metrics,
+    })
+}
+
+/// Metrics of a recorded episode (`states` x_0..x_T, `inputs` u_0..u_{T−1}).
+pub fn compute_metrics(
+    task: &Task,
+    policy: &str,
+    options: &RunOptions,
+    states: &[Vec<f64>],
+    inputs: &[Vec<f64>],
+    diagnostics: &[Diagnostics],
+    act_times_s: &[f64],
+) -> Metrics {
+    let model = SpineModel::new(task.params.clone()).expect("a task's parameters are valid");
+    let ix = StateIndex::new(&model);
+    let n = ix.n_bodies;
+    let steps = states.len().saturating_sub(1);
+    let mut sum_pos = vec![0.0; n];
+    let mut max_pos = vec![0.0f64; n];
+    let mut fin_pos = vec![0.0; n];
+    let mut sum_ang = vec![0.0; n];
+    let mut max_ang = vec![0.0f64; n];
+    let mut fin_ang = vec![0.0; n];
+    let lim = options.limits;
+    let mut violations = 0;
+    for (k, x) in states.iter().enumerate().skip(1) {
+        let r = task.reference.state(k);
+        for b in 0..n {
+            let e = ix.positions(b).map(|i| (x[i] - r[i]).powi(2)).sum::<f64>().sqrt();
+            let a = (x[ix.bend(b)] - r[ix.bend(b)]).abs();
+            sum_pos[b] += e * e;
+            sum_ang[b] += a * a;
+            max_pos[b] = max_pos[b].max(e);
+            max_ang[b] = max_ang[b].max(a);
+            fin_pos[b] = e;
+            fin_ang[b] = a;
+            let below = if b == 0 { 0.0 } else { x[ix.z(b - 1)] };
+            if x[ix.z(b)] - below < lim.min_height - lim.tolerance {
+                violations += 1;
+            }
+        }
+    }
+    for u in inputs {
+        violations += u
+            .iter()
+            .filter(|&&v| v < lim.rest_length_min - lim.tolerance || v > lim.rest_length_max + lim.tolerance)
+            .count();
+    }
+    let denom = steps.max(1) as f64;
+    let rms = |s: &[f64]| s.iter().map(|v| (v / denom).sqrt()).collect::<Vec<f64>>();
+    let rms_pos = rms(&sum_pos);
+    let rms_ang = rms(&sum_ang);
+    let mut sorted = act_times_s.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let p95 = if sorted.is_empty() {
+        0.0
+    } else {
+        // Nearest-rank percentile.
+        let rank = ((0.95 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+        sorted[rank - 1]
+    };
+    let count = act_times_s.len().max(1) as f64;
+    let top = n - 1;
+    Metrics {
+        task: task.name.as_str().to_string(),
+        policy: policy.to_string(),
+        noise: options.noise_seed.is_some(),
+        seed: options.noise_seed,
+        steps,
+        top_rms_position_error_m: rms_pos[top],
+        top_max_position_error_m: max_pos[top],
+        top_final_position_error_m: fin_pos[top],
+        top_rms_angle_error_rad: rms_ang[top],
+        top_max_angle_error_rad: max_ang[top],
+        top_final_angle_error_rad: fin_ang[top],
+        rms_position_error_m: rms_pos,
+        max_position_error_m: max_pos,
+        final_position_error_m: fin_pos,
+        rms_angle_error_rad: rms_ang,
+        mean_act_time_s: act_times_s.iter().sum::<f64>() / count,
+        p95_act_time_s: p95,
+        max_act_time_s: sorted.last().copied().unwrap_or(0.0),
+        mean_iterations: diagnostics.iter().map(|d| f64::from(d.iterations)).sum::<f64>()
+            / diagnostics.len().max(1) as f64,
+        solver_failures: diagnostics.iter().filter(|d| d.fallback).count(),
+        constraint_violations: violations,
+    }
+}

@@ -1,0 +1,432 @@
+//! Controller 1 of the seed (§II.B): MPC with smoothing terms and no reference input.
+//!
+//! At step t, with A, B, c the exact linearisation of one control period at (x_t, u_{t−1})
+//! (u_{−1} = the task's initial rest lengths), horizon N, weights raised to the power of the
+//! stage index and divided by W = max(w_pos, w_ang, w_chg)^N:
+//!
+//! ```text
+//! min  Σ_{k=1}^{N} [ w_pos^k/W ‖p_k − p^ref_{t+k}‖² + w_ang^k/W ‖a_k − a^ref_{t+k}‖²
+//!                  + w_chg^k/W (‖p_k − p_{k−1}‖² + ‖a_k − a_{k−1}‖²) ]
+//!      + w8/W Σ_{k=0}^{N−1} τ_k + ε Σ_{k=0}^{N−1} ‖u_k − u_{t−1}‖² + ρ Σ_k (σ_k + γ_k)
+//! s.t. x_{k+1} = A x_k + B u_k + c,  x_0 = x_t
+//!      u_min ≤ u_k ≤ min(u_max, L(x_t) + (c/k) L̇(x_t) − T_min/k)   (taut cables)
+//!      ±(u_k − u_{k−1}) ≤ τ_k·1        (epigraph of ‖u_k − u_{k−1}‖∞)
+//!      τ_0 ≤ w1                         (‖u_0 − u_{t−1}‖∞ ≤ w1, merged into the epigraph)
+//!      ‖u_k − u_0‖∞ ≤ w2 (k = 1..N−2),  ‖u_{N−1} − u_0‖∞ ≤ w3
+//!      ‖p^i_k − p^i_{k−1}‖∞ ≤ δ_i + σ_k,  ‖a^i_k − a^i_{k−1}‖∞ ≤ δ_i + σ_k   (every vertebra i)
+//!      z_i(x_k) − z_{i−1}(x_k) ≥ w7 − γ_k,  σ_k, γ_k ≥ 0                   (z_0 = 0)
+//! ```
+//!
+//! p are the positions of every vertebra ((x, z) or (x, y, z)), a its angles (θ or T, G, P);
+//! velocities are not tracked. The seed's objective is the published LP (absolute values);
+//! this is its quadratic form, as the issue asks. The per-vertebra state-change limit δ_i
+//! interpolates (w4, w5, w6) from the bottom to the top vertebra (0.02, 0.03, 0.04 for
+//! n = 3), and is applied separately to positions (m) and angles (rad) instead of the seed's
+//! mixed ∞-norm. The state constraints are soft with one ℓ∞ slack per stage and family, at
+//! the linear price ρ per metre or radian of violation (an exact penalty: ρ is far above
+//! the multipliers, which are of the order of the normalised tracking gradient). Dividing by W
+//! leaves the optimum unchanged and keeps clarabel away from the spurious `DualInfeasible` of
+//! the raw 25^10 range; the whole objective is further multiplied by `cost_scale`.
+//!
+//! Two additions to the seed, both needed on the physical model (measured on `bend3d-paper`:
+//! without them the top vertebra's RMS error is 3.2 cm, with them 0.25 cm):
+//! * after normalisation the w8 term weighs ~1e-14, so inputs that do not move x_N are free
+//!   and the interior-point solution parks them mid-box. Worse, a slack cable has a zero
+//!   column in B, so once slack it stays invisible and its rest length drifts to the centre of
+//!   the box (0.15 m): most cables went slack and the spine sagged. The upper bound
+//!   `L + (c/k) L̇ − T_min/k` at the measured state keeps every cable taut (tension ≥ T_min,
+//!   [`SmoothingMpcConfig::taut_min_tension`]), and the tiny regulariser ε
+//!   ([`SmoothingMpcConfig::input_regularization`]) makes the optimum unique.
+//! * The bound is floored at u_{t−1} − w1 and at u_min, so it never makes the QP infeasible.
+
+use std::time::Instant;
+
+use ultraspine_core::Task;
+
+use crate::error::ControlError;
+use crate::mpc::{AffineModel, MpcCore};
+use crate::policy::{Action, Diagnostics, Observation, Policy, SolveStatus, elapsed};
+use crate::qp::{Assembly, QpProblem, QpSolver, SolverOptions};
+
+/// Settings of [`SmoothingMpc`]; the defaults are the seed's (§6.2), for absolute rest lengths.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothingMpcConfig {
+    /// Horizon N. Default 10.
+    pub horizon: usize,
+    /// w1: ‖u_0 − u_{t−1}‖∞ limit, m. Default 0.01.
+    pub input_step_limit: f64,
+    /// w2: ‖u_k − u_0‖∞ limit for k = 1..N−2, m. Default 0.01.
+    pub input_spread_limit: f64,
+    /// w3: ‖u_{N−1} − u_0‖∞ limit, m. Default 0.1.
+    pub final_input_spread_limit: f64,
+    /// (w4, w5, w6): state-change limits per stage of the bottom, middle and top vertebra
+    /// (m for positions, rad for angles), interpolated for other n. Default (0.02, 0.03, 0.04).
+    pub state_change_limits: [f64; 3],
+    /// w7: smallest height of a vertebra's centre above the one below, m. Default 0.02.
+    pub collision_gap: f64,
+    /// w8: weight of ‖u_k − u_{k−1}‖∞. Default 1.
+    pub input_change_weight: f64,
+    /// Base of the position tracking weight. Default 25.
+    pub position_weight: f64,
+    /// Base of the angle tracking weight. Default 20.
+    pub angle_weight: f64,
+    /// Base of the state-change weight. Default 3.
+    pub state_change_weight: f64,
+    /// Weight of the quadratic regulariser Σ_k ‖u_k − u_{t−1}‖² (per m², in the normalised
+    /// units where the terminal position weight is 1). Without it the inputs of slack cables,
+    /// whose columns of B are zero, are free in the QP and drift to the centre of the box.
+    pub input_regularization: f64,
+    /// Smallest rest length, m. Default 5e-3 (rest lengths must stay > 0).
+    pub u_min: f64,
+    /// Largest rest length, m. Default 0.3.
+    pub u_max: f64,
+    /// `Some((retraction, extension))`: every rest length is also bounded to
+    /// [r0 − retraction, r0 + extension], r0 its nominal rest length. The seed's box is
+    /// retraction ∈ [0, 0.2], i.e. `(0.2, 0.0)`; the physical model's inverse statics needs up to
+    /// 2.1 cm of extension at the end of the 3D bend. Default `None`.
+    pub nominal_box: Option<(f64, f64)>,
+    /// `Some(T)`: keep every cable's tension at the measured state at least T newtons over the
+    /// horizon (an upper bound on each rest length, see the module docs). Default `Some(1.0)`.
+    pub taut_min_tension: Option<f64>,
+    /// Price of the state-constraint slacks per m or rad of violation (before `cost_scale`).
+    /// Default 1e3.
+    pub slack_penalty: f64,
+    /// Factor on the whole (normalised) objective. Default 1e4.
+    pub cost_scale: f64,
+    /// Solver options. Default: [`SolverOptions::default`] (5 s time limit).
+    pub solver: SolverOptions,
+}
+
+impl Default for SmoothingMpcConfig {
+    fn default() -> Self {
+        Self {
+            horizon: 10,
+            input_step_limit: 0.01,
+            input_spread_limit: 0.01,
+            final_input_spread_limit: 0.1,
+            state_change_limits: [0.02, 0.03, 0.04],
+            collision_gap: 0.02,
+            input_change_weight: 1.0,
+            position_weight: 25.0,
+            angle_weight: 20.0,
+            state_change_weight: 3.0,
+            input_regularization: 1e-6,
+            u_min: 5e-3,
+            u_max: 0.3,
+            nominal_box: None,
+            taut_min_tension: Some(1.0),
+            slack_penalty: 1e3,
+            cost_scale: 1e4,
+            solver: SolverOptions::default(),
+        }
+    }
+}
+
+impl SmoothingMpcConfig {
+    fn validate(&self) -> Result<(), ControlError> {
+        let [w4, w5, w6] = self.state_change_limits;
+        for (field, v) in [
+            ("input_step_limit", self.input_step_limit),
+            ("input_spread_limit", self.input_spread_limit),
+            ("final_input_spread_limit", self.final_input_spread_limit),
+            ("state_change_limits", w4.min(w5).min(w6)),
+            ("position_weight", self.position_weight),
+            ("angle_weight", self.angle_weight),
+            ("state_change_weight", self.state_change_weight),
+            ("cost_scale", self.cost_scale),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::InvalidConfig {
+                    field,
+                    message: format!("must be finite and > 0, got {v}"),
+                });
+            }
+        }
+        for (field, v) in [
+            ("collision_gap", self.collision_gap),
+            ("input_change_weight", self.input_change_weight),
+            ("input_regularization", self.input_regularization),
+            ("slack_penalty", self.slack_penalty),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ControlError::InvalidConfig {
+                    field,
+                    message: format!("must be finite and >= 0, got {v}"),
+                });
+            }
+        }
+        self.solver.validate()
+    }
+
+    /// The state-change limit of vertebra `i` (0-based) of `n`.
+    pub fn state_change_limit(&self, i: usize, n: usize) -> f64 {
+        let [w4, w5, w6] = self.state_change_limits;
+        let s = if n <= 1 { 0.0 } else { i as f64 / (n - 1) as f64 };
+        if s <= 0.5 {
+            w4 + (w5 - w4) * 2.0 * s
+        } else {
+            w5 + (w6 - w5) * (2.0 * s - 1.0)
+        }
+    }
+}
+
+/// The smoothing MPC policy (`smoothing-mpc`).
+pub struct SmoothingMpc {
+    config: SmoothingMpcConfig,
+    core: MpcCore,
+    asm: Assembly,
+    qp: QpSolver,
+}
+
+impl SmoothingMpc {
+    /// Build the QP once for tasks shaped like `task` (its data is replaced every step).
+    pub fn new(task: &Task, config: SmoothingMpcConfig) -> Result<Self, ControlError> {
+        config.validate()?;
+        let core = MpcCore::new(task, config.horizon, config.u_min, config.u_max, config.nominal_box)?;
+        let mut asm = Assembly::default();
+        let m = core.linearize(&task.initial_state);
+        assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
+        let qp = QpSolver::new(&asm, &config.solver)?;
+        Ok(Self { config, core, asm, qp })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SmoothingMpcConfig {
+        &self.config
+    }
+
+    /// The QP as last updated (for a fresh solve or inspection).
+    pub fn problem(&self) -> QpProblem {
+        self.qp.problem()
+    }
+
+    /// (variables, constraint rows) of the QP.
+    pub fn size(&self) -> (usize, usize) {
+        (self.qp.n_vars(), self.qp.n_rows())
+    }
+
+    /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`).
+    pub fn last_solution(&self) -> &[f64] {
+        self.qp.x()
+    }
+
+    /// The last solve's plan: inputs u_0..u_{N−1} and predicted states x_1..x_N.
+    pub fn last_plan(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        self.core.split_plan(self.qp.x())
+    }
+}
+
+/// Extras after the horizon variables: τ_0..τ_{N−1}, σ_1..σ_N, γ_1..γ_N.
+struct Extras {
+    base: usize,
+    n: usize,
+}
+
+impl Extras {
+    fn tau(&self, k: usize) -> usize {
+        self.base + k
+    }
+    fn sigma(&self, k: usize) -> usize {
+        self.base + self.n + k - 1
+    }
+    fn gamma(&self, k: usize) -> usize {
+        self.base + 2 * self.n + k - 1
+    }
+    fn total(&self) -> usize {
+        self.base + 3 * self.n
+    }
+}
+
+fn assemble(
+    cfg: &SmoothingMpcConfig,
+    core: &MpcCore,
+    asm: &mut Assembly,
+    m: &AffineModel,
+    x0: &[f64],
+    task: &Task,
+    t: usize,
+) {
+    let l = core.layout;
+    let ix = core.index;
+    let e = Extras {
+        base: l.n_core(),
+        n: l.n,
+    };
+    asm.reset(e.total(), l.n_dynamics_rows());
+    let s = cfg.cost_scale;
+    let n_pow = i32::try_from(l.n).unwrap_or(i32::MAX);
+    let big = cfg
+        .position_weight
+        .max(cfg.angle_weight)
+        .max(cfg.state_change_weight)
+        .powi(n_pow);
+    let tracked = |b: usize| {
+        ix.positions(b)
+            .map(|i| (i, true))
+            .chain(ix.angles(b).map(|i| (i, false)))
+    };
+
+    // Cost.
+    for k in 1..=l.n {
+        let kp = i32::try_from(k).unwrap_or(i32::MAX);
+        let wp = cfg.position_weight.powi(kp) / big;
+        let wa = cfg.angle_weight.powi(kp) / big;
+        let wc = s * cfg.state_change_weight.powi(kp) / big;
+        let r = task.reference.state(t + k);
+        for b in 0..ix.n_bodies {
+            for (i, is_pos) in tracked(b) {
+                let w = s * if is_pos { wp } else { wa };
+                let xi = l.x(k, i);
+                asm.p_entry(xi, xi, 2.0 * w);
+                asm.q[xi] += -2.0 * w * r[i];
+                // (x_k − x_{k−1})²: x_0 is a parameter.
+                asm.p_entry(xi, xi, 2.0 * wc);
+                if k == 1 {
+                    asm.q[xi] += -2.0 * wc * x0[i];
+                } else {
+                    let xp = l.x(k - 1, i);
+                    asm.p_entry(xp, xp, 2.0 * wc);
+                    asm.p_entry(xp, xi, -2.0 * wc);
+                }
+            }
+        }
+        asm.q[e.sigma(k)] = s * cfg.slack_penalty;
+        asm.q[e.gamma(k)] = s * cfg.slack_penalty;
+    }
+    for k in 0..l.n {
+        asm.q[e.tau(k)] = s * cfg.input_change_weight / big;
+        let w = s * cfg.input_regularization;
+        for j in 0..l.nu {
+            asm.p_entry(l.u(k, j), l.u(k, j), 2.0 * w);
+            asm.q[l.u(k, j)] = -2.0 * w * core.u_prev[j];
+        }
+    }
+
+    core.push_dynamics(asm, m, x0);
+    let hi = cfg.taut_min_tension.map(|t| {
+        let floor: Vec<f64> = core.u_prev.iter().map(|u| u - cfg.input_step_limit).collect();
+        core.taut_bounds(x0, t, &floor)
+    });
+    core.push_input_box(asm, hi.as_deref());
+
+    // Epigraph of ‖u_k − u_{k−1}‖∞, with u_{−1} the last applied input.
+    for k in 0..l.n {
+        for j in 0..l.nu {
+            let uk = l.u(k, j);
+            if k == 0 {
+                let up = core.u_prev[j];
+                asm.ineq(&[(uk, 1.0), (e.tau(0), -1.0)], up);
+                asm.ineq(&[(uk, -1.0), (e.tau(0), -1.0)], -up);
+            } else {
+                let um = l.u(k - 1, j);
+                asm.ineq(&[(uk, 1.0), (um, -1.0), (e.tau(k), -1.0)], 0.0);
+                asm.ineq(&[(uk, -1.0), (um, 1.0), (e.tau(k), -1.0)], 0.0);
+            }
+        }
+    }
+    asm.ineq(&[(e.tau(0), 1.0)], cfg.input_step_limit);
+    // ‖u_k − u_0‖∞ ≤ w2 (k < N−1), ≤ w3 (k = N−1).
+    for k in 1..l.n {
+        let lim = if k + 1 == l.n {
+            cfg.final_input_spread_limit
+        } else {
+            cfg.input_spread_limit
+        };
+        for j in 0..l.nu {
+            asm.ineq(&[(l.u(k, j), 1.0), (l.u(0, j), -1.0)], lim);
+            asm.ineq(&[(l.u(k, j), -1.0), (l.u(0, j), 1.0)], lim);
+        }
+    }
+    // Soft state-change limits and collision gaps.
+    for k in 1..=l.n {
+        for b in 0..ix.n_bodies {
+            let lim = cfg.state_change_limit(b, ix.n_bodies);
+            for (i, _) in tracked(b) {
+                let xi = l.x(k, i);
+                if k == 1 {
+                    asm.ineq(&[(xi, 1.0), (e.sigma(k), -1.0)], lim + x0[i]);
+                    asm.ineq(&[(xi, -1.0), (e.sigma(k), -1.0)], lim - x0[i]);
+                } else {
+                    let xp = l.x(k - 1, i);
+                    asm.ineq(&[(xi, 1.0), (xp, -1.0), (e.sigma(k), -1.0)], lim);
+                    asm.ineq(&[(xi, -1.0), (xp, 1.0), (e.sigma(k), -1.0)], lim);
+                }
+            }
+            let zb = l.x(k, ix.z(b));
+            if b == 0 {
+                asm.ineq(&[(zb, -1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
+            } else {
+                let zl = l.x(k, ix.z(b - 1));
+                asm.ineq(&[(zb, -1.0), (zl, 1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
+            }
+        }
+        asm.ineq(&[(e.sigma(k), -1.0)], 0.0);
+        asm.ineq(&[(e.gamma(k), -1.0)], 0.0);
+    }
+}
+
+impl Policy for SmoothingMpc {
+    fn name(&self) -> &str {
+        "smoothing-mpc"
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        // Deterministic: the seed is unused. Step 0 of `act` also restarts, from its task.
+        self.core.reset();
+    }
+
+    fn act(&mut self, obs: &Observation<'_>) -> Result<Action, ControlError> {
+        let t0 = Instant::now();
+        self.core.check_task(obs.task)?;
+        obs.validate()?;
+        if obs.step == 0 {
+            self.core.restart(obs.task);
+        }
+        let m = self.core.linearize(obs.state);
+        let model_ok = m.a.iter().chain(m.b.iter()).chain(m.c.iter()).all(|v| v.is_finite());
+        let mut info = None;
+        let mut solved = false;
+        if model_ok {
+            assemble(
+                &self.config,
+                &self.core,
+                &mut self.asm,
+                &m,
+                obs.state,
+                obs.task,
+                obs.step,
+            );
+            self.qp.update(&self.asm)?;
+            let i = self.qp.solve();
+            solved = i.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
+            info = Some(i);
+        }
+        let l = self.core.layout;
+        let e = Extras {
+            base: l.n_core(),
+            n: l.n,
+        };
+        let (rest_lengths, max_slack) = if solved {
+            let x = self.qp.x();
+            let slack = (1..=l.n).map(|k| x[e.sigma(k)].max(x[e.gamma(k)])).fold(0.0, f64::max);
+            (self.core.accept(x), slack)
+        } else {
+            (self.core.fallback(), 0.0)
+        };
+        let (status, iterations, solve_time_s) = match info {
+            Some(i) => (i.status, i.iterations, i.solve_time_s),
+            None => (SolveStatus::NumericalTrouble, 0, 0.0),
+        };
+        Ok(Action {
+            rest_lengths,
+            diagnostics: Diagnostics {
+                status,
+                iterations,
+                solve_time_s,
+                act_time_s: elapsed(t0),
+                fallback: !solved,
+                max_slack,
+            },
+        })
+    }
+}

@@ -1,0 +1,58 @@
+//! Helpers shared by the controller tests.
+#![allow(dead_code)]
+
+use ultraspine_core::{Task, TaskName};
+
+/// `name` with its reference replaced by the initial pose held still, and the reference
+/// input by the initial rest lengths: the initial state is then an equilibrium that every
+/// sensible controller must keep, with zero cost.
+pub fn static_task(name: TaskName, vertebrae: usize) -> Task {
+    let mut task = Task::new(name, vertebrae).expect("task");
+    let mut x0 = task.initial_state.clone();
+    // Zero the velocities (the paper 2D reference starts moving).
+    let dof = task.params.dof_per_body();
+    for b in 0..task.params.vertebrae {
+        for i in 0..dof {
+            x0[2 * dof * b + dof + i] = 0.0;
+        }
+    }
+    let u0 = task.reference_inputs[0].clone();
+    task.initial_state = x0.clone();
+    task.initial_rest_lengths = u0.clone();
+    for s in task.reference.states.iter_mut() {
+        s.clone_from(&x0);
+    }
+    for u in task.reference_inputs.iter_mut() {
+        u.clone_from(&u0);
+    }
+    task
+}
+
+/// Like [`static_task`], but the reference pose is displaced by `dx` in x (every vertebra),
+/// with its inverse-statics input as the reference input.
+pub fn displaced_task(name: TaskName, vertebrae: usize, dx: f64) -> Task {
+    let mut task = static_task(name, vertebrae);
+    let model = ultraspine_core::SpineModel::new(task.params.clone()).expect("model");
+    let mut r = task.initial_state.clone();
+    let dof = task.params.dof_per_body();
+    for b in 0..task.params.vertebrae {
+        r[2 * dof * b] += dx;
+    }
+    let ur = model
+        .inverse_statics(&r, &ultraspine_core::StaticsOptions::default())
+        .expect("statics")
+        .rest_lengths;
+    for s in task.reference.states.iter_mut() {
+        s.clone_from(&r);
+    }
+    for u in task.reference_inputs.iter_mut() {
+        u.clone_from(&ur);
+    }
+    task
+}
+
+/// Largest absolute difference.
+pub fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
