@@ -10,8 +10,9 @@ use crate::params::ModelKind;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Timing {
-    /// The original timing: 3D 80 points 1 ms apart (velocities zero, as the original);
-    /// 2D 404 points 10 µs apart (velocities as forward differences, as the original).
+    /// The original timing: 3D 80 points 1 ms apart; 2D 404 points 10 µs apart. Positions
+    /// and angles as the original; velocities as forward differences (the original 2D
+    /// reference's rule; the original 3D reference left them at zero).
     Paper,
     /// The product's timing: a quintic (minimum-jerk) bend over [`DEFAULT_BEND_DURATION`],
     /// then a hold for [`DEFAULT_HOLD_DURATION`], sampled every [`DEFAULT_CONTROL_PERIOD`],
@@ -114,20 +115,35 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
             }
         }
         (ModelKind::Spine3d, Timing::Paper) => {
+            let dt = 1e-3;
             let betas: Vec<Vec<f64>> = (1..=n).map(|i| linspace(final_bend_angle(i, n), 80)).collect();
+            let pose = |k: usize| {
+                let mut x = vec![0.0; 12 * n];
+                for i in 0..n {
+                    let (r, b) = (0.1 * (i + 1) as f64, betas[i][k]);
+                    x[12 * i] = r * b.sin();
+                    x[12 * i + 2] = r * b.cos();
+                    x[12 * i + 4] = b;
+                }
+                x
+            };
+            let poses: Vec<Vec<f64>> = (0..80).map(pose).collect();
+            // The original left every velocity at zero; the product's reference carries the
+            // velocities of the same path (forward differences over dt, last one repeated, as
+            // the original 2D reference does), so that tracking them is consistent.
             let states = (0..80)
                 .map(|k| {
-                    let mut x = vec![0.0; 12 * n];
+                    let (a, b) = if k + 1 < 80 { (k, k + 1) } else { (k - 1, k) };
+                    let mut x = poses[k].clone();
                     for i in 0..n {
-                        let (r, b) = (0.1 * (i + 1) as f64, betas[i][k]);
-                        x[12 * i] = r * b.sin();
-                        x[12 * i + 2] = r * b.cos();
-                        x[12 * i + 4] = b;
+                        for j in 0..6 {
+                            x[12 * i + 6 + j] = (poses[b][12 * i + j] - poses[a][12 * i + j]) / dt;
+                        }
                     }
                     x
                 })
                 .collect();
-            Reference { dt: 1e-3, states }
+            Reference { dt, states }
         }
         (ModelKind::Spine3d, Timing::Default) => {
             let states = default_times()

@@ -110,7 +110,8 @@ pub struct Task {
     /// Number of control steps of an episode.
     pub steps: usize,
     /// Initial state: the first reference sample (the paper's 2D run starts with the
-    /// reference velocities, as the original did).
+    /// reference velocities, as the original did; the 3D paper tasks start at rest, as the
+    /// original 3D runs did).
     pub initial_state: Vec<f64>,
     /// Rest lengths before the first action (held by `zero-change`): the reference input at
     /// the start for physical tasks; the nominal rest lengths r0 for `bend3d-legacy` (the
@@ -162,7 +163,14 @@ impl Task {
             (ModelKind::Spine2d, Timing::Paper) => 399,
             _ => reference.len() - 1,
         };
-        let initial_state = reference.states[0].clone();
+        let mut initial_state = reference.states[0].clone();
+        if name.model() == ModelKind::Spine3d && name.timing() == Timing::Paper {
+            // The original 3D runs started at rest at the first reference pose.
+            let d = model.dof();
+            for b in 0..model.n_bodies() {
+                initial_state[2 * d * b + d..2 * d * (b + 1)].fill(0.0);
+            }
+        }
         let initial_rest_lengths = if name == TaskName::Bend3dLegacy {
             params.nominal_rest_lengths()
         } else {

@@ -62,6 +62,10 @@ fn tcst2018_euler_run_matches_original() {
     assert!(worst < 1e-12, "worst relative error {worst:e}");
 }
 
+fn want_pos(t: &Table, cols: &[String], k: usize, i: usize) -> f64 {
+    t.pick(k, cols)[i]
+}
+
 fn acc2017_model() -> SpineModel {
     SpineModel::new(SpineParams::acc2017()).unwrap()
 }
@@ -130,8 +134,15 @@ fn reference_trajectories_match_original() {
     let mut worst = 0.0f64;
     for k in 0..r.len() {
         let want = t.pick(k, &cols);
-        for i in 0..36 {
-            worst = worst.max((r.states[k][i] - want[i]).abs());
+        for b in 0..3 {
+            // Positions and angles as the original; the original's velocities are all zero,
+            // the product's are the path's forward differences (checked below).
+            for i in 0..6 {
+                worst = worst.max((r.states[k][12 * b + i] - want[12 * b + i]).abs());
+                let (a, c) = if k + 1 < r.len() { (k, k + 1) } else { (k - 1, k) };
+                let fd = (want_pos(&t, &cols, c, 12 * b + i) - want_pos(&t, &cols, a, 12 * b + i)) / 1e-3;
+                assert!((r.states[k][12 * b + 6 + i] - fd).abs() < 1e-12, "velocity {k} {b} {i}");
+            }
         }
     }
     eprintln!("3D reference: {worst:e} abs");
