@@ -32,8 +32,12 @@ test-rust:
 
 test: lint test-rust $(EXTRA_TESTS)
 
-demo: $(EXTRA_DEMOS)
+demo: fmu $(EXTRA_DEMOS)
 	$(CARGO) run --release -p ultraspine-core --example feedforward -- $(OUT)/feedforward
+	mkdir -p $(OUT)
+	$(CARGO) run --release -p ultraspine-controllers --example closed_loop > $(OUT)/controllers.md
+	@cat $(OUT)/controllers.md
+	@echo "wrote $(OUT)/feedforward/*.csv, $(OUT)/controllers.md and dist/fmi{2,3}/UltraSpine{2D,3D}.fmu"
 
 bench: $(EXTRA_BENCHES)
 	$(CARGO) bench -p ultraspine-core --bench dynamics
