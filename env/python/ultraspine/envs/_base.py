@@ -1,0 +1,253 @@
+"""What the 2D and 3D bending environments share: kwargs → Rust task, spaces, seeding."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import time
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from .. import _core
+
+#: The default kwargs of both environments (the 3D env adds ``vertebrae``).
+DEFAULTS: dict[str, Any] = {
+    "timing": "default",
+    "variant": "physical",
+    "noise": False,
+    "action_mode": "normalized",
+    "action_margin": 0.02,
+    "reference_lookahead": (1, 10, 50),
+    "position_weight": 100.0,
+    "angle_weight": 10.0,
+    "action_rate_weight": 0.01,
+    "termination_penalty": 1000.0,
+    "collision_distance": 0.005,
+    "reset_noise_scale": 0.0,
+}
+
+_NON_INTERACTIVE = {"agg", "pdf", "ps", "svg", "pgf", "cairo", "template"}
+
+TERMINATION_REASONS = ("", "collision", "euler_singularity", "non_finite_state", "out_of_bounds")
+
+
+def task_name(model: str, timing: str, variant: str) -> str:
+    """The core's task name of a model (``"2d"``/``"3d"``), timing and variant."""
+    if timing not in ("default", "paper"):
+        raise ValueError(f"timing must be 'default' or 'paper', got {timing!r}")
+    if variant not in ("physical", "legacy"):
+        raise ValueError(f"variant must be 'physical' or 'legacy', got {variant!r}")
+    if variant == "legacy" and timing != "paper":
+        raise ValueError("the legacy variant exists with the paper timing only (timing='paper')")
+    name = f"bend{model}"
+    if variant == "legacy":
+        return name + "-legacy"
+    return name + ("-paper" if timing == "paper" else "")
+
+
+def core_arguments(model: str, vertebrae: int, kw: dict[str, Any]) -> tuple:
+    """Positional arguments of ``_core.BendTask`` / ``BendTaskBatch`` (after the batch's own)."""
+    if kw["action_mode"] not in ("normalized", "metres"):
+        raise ValueError(f"action_mode must be 'normalized' or 'metres', got {kw['action_mode']!r}")
+    lookahead = [int(k) for k in kw["reference_lookahead"]]
+    if any(k < 0 for k in lookahead):
+        raise ValueError(f"reference_lookahead entries must be >= 0, got {lookahead}")
+    if not (np.isfinite(kw["reset_noise_scale"]) and kw["reset_noise_scale"] >= 0):
+        raise ValueError(f"reset_noise_scale must be finite and >= 0, got {kw['reset_noise_scale']}")
+    return (
+        task_name(model, kw["timing"], kw["variant"]),
+        int(vertebrae),
+        bool(kw["noise"]),
+        kw["action_mode"] == "normalized",
+        float(kw["action_margin"]),
+        lookahead,
+        float(kw["position_weight"]),
+        float(kw["angle_weight"]),
+        float(kw["action_rate_weight"]),
+        float(kw["termination_penalty"]),
+        float(kw["collision_distance"]),
+    )
+
+
+def spaces_of(core) -> tuple[spaces.Box, spaces.Box]:
+    """(observation_space, action_space) of one environment of a Rust task or batch."""
+    lo, hi = core.observation_bounds()
+    obs = spaces.Box(lo, hi, dtype=np.float32)
+    alo, ahi = core.action_bounds()
+    act = spaces.Box(alo, ahi, dtype=np.float32)
+    return obs, act
+
+
+def position_mask(n_states: int, dof: int) -> np.ndarray:
+    """1 on the position/angle entries of a state vector, 0 on the velocities."""
+    mask = np.zeros(n_states)
+    for b in range(n_states // (2 * dof)):
+        mask[2 * dof * b : 2 * dof * b + dof] = 1.0
+    return mask
+
+
+class BendEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Base of :class:`Bend2DEnv` and :class:`Bend3DEnv` (see their docstrings)."""
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1000}
+    _model = "2d"
+
+    def __init__(
+        self,
+        vertebrae: int,
+        render_mode: str | None,
+        width: int,
+        height: int,
+        kwargs: dict[str, Any],
+    ):
+        unknown = set(kwargs) - set(DEFAULTS)
+        if unknown:
+            raise TypeError(f"unknown keyword arguments: {sorted(unknown)}")
+        kw = {**DEFAULTS, **kwargs}
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self._task = _core.BendTask(*core_arguments(self._model, vertebrae, kw))
+        info = self._task.info()
+        self.dt: float = info["control_period"]
+        #: Control steps of one episode of this task (the registered ``max_episode_steps``
+        #: for the default timing; 399 / 79 with ``timing="paper"``).
+        self.episode_steps: int = info["episode_steps"]
+        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.dt)}
+        self.render_mode = render_mode
+        self.width, self.height = int(width), int(height)
+        self.observation_space, self.action_space = spaces_of(self._task)
+        self._reset_noise_scale = float(kw["reset_noise_scale"])
+        self._initial_state = np.asarray(info["initial_state"], dtype=np.float64)
+        dof = 3 if self._model == "2d" else 6
+        self._position_mask = position_mask(info["n_states"], dof)
+        self._config = kw
+        self._last_info: dict[str, Any] = {}
+        self._window = None
+        self._last_draw = -np.inf
+
+    # --- Gymnasium API -------------------------------------------------------------------
+    def step(self, action):
+        a = action if type(action) is np.ndarray and action.dtype == np.float32 else np.asarray(action, dtype=np.float32)
+        if a.ndim != 1:
+            a = a.reshape(-1)
+        obs, reward, terminated, info = self._task.step(a)
+        self._last_info = info
+        if self.render_mode == "human":
+            self._show()
+        return obs, reward, terminated, False, info
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        initial_state = None if options is None else options.get("initial_state")
+        obs = self.reset_model(initial_state)
+        if self.render_mode == "human":
+            self._show(force=True)
+        return obs, self._get_reset_info()
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self._task.render(self.width, self.height)
+        if self.render_mode == "human":
+            self._show(force=True)
+        return None
+
+    def close(self):
+        if self._window is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._window[0])
+            self._window = None
+
+    def _show(self, force: bool = False) -> None:
+        """``human`` mode: the rgb_array frame in a matplotlib window, at most 30 frames per
+        wall-clock second; nothing when matplotlib has no interactive backend (headless)."""
+        now = time.perf_counter()
+        if not force and now - self._last_draw < 1 / 30:
+            return
+        self._last_draw = now
+        try:
+            import matplotlib
+        except ImportError:
+            return
+        if matplotlib.get_backend().lower() in _NON_INTERACTIVE:
+            return
+        import matplotlib.pyplot as plt
+
+        frame = self._task.render(self.width, self.height)
+        if self._window is None:
+            fig, ax = plt.subplots()
+            ax.set_axis_off()
+            self._window = (fig, ax.imshow(frame))
+        else:
+            self._window[1].set_data(frame)
+        plt.pause(0.001)
+
+    # --- v5-style helpers ----------------------------------------------------------------
+    def reset_model(self, initial_state=None) -> np.ndarray:
+        """Start state (the task's, or ``options["initial_state"]``), perturbed uniformly by
+        ``reset_noise_scale`` on positions and angles; the Rust noise is reseeded. Every
+        random draw comes from ``self.np_random``."""
+        noise_seed = int(self.np_random.integers(2**63))
+        x0 = self._initial_state if initial_state is None else np.asarray(initial_state, dtype=np.float64)
+        if self._reset_noise_scale > 0:
+            x0 = x0 + self._position_mask * self.np_random.uniform(
+                -self._reset_noise_scale, self._reset_noise_scale, size=x0.shape
+            )
+            return self._task.reset(x0, noise_seed)
+        return self._task.reset(None if initial_state is None else x0, noise_seed)
+
+    def _get_obs(self) -> np.ndarray:
+        return self._task.observation()
+
+    def _get_rew(self) -> tuple[float, dict[str, float]]:
+        """The last step's reward and its components (computed in Rust during ``step``)."""
+        keys = ("reward_position", "reward_angle", "reward_action_rate", "reward_termination")
+        info = {k: self._last_info.get(k, 0.0) for k in keys}
+        return sum(info.values()), info
+
+    def _get_reset_info(self) -> dict[str, Any]:
+        pos, ang, top_pos, top_ang = self._task.errors()
+        return {
+            "position_error": pos,
+            "angle_error": ang,
+            "top_position_error": top_pos,
+            "top_angle_error": top_ang,
+            "step": 0,
+        }
+
+    # --- simulator access (for MPC policies and analysis) ---------------------------------
+    @property
+    def state(self) -> np.ndarray:
+        """The spine's state (core layout, SI units)."""
+        return self._task.state()
+
+    def tensions(self) -> np.ndarray:
+        """Cable tensions under the last rest lengths, N."""
+        return self._task.tensions()
+
+    def rest_lengths(self) -> np.ndarray:
+        """Rest lengths applied last, m."""
+        return self._task.rest_lengths()
+
+    def node_positions(self) -> np.ndarray:
+        """World node positions, (bodies, nodes, 3), fixed vertebra first."""
+        return self._task.node_positions()
+
+    def reference_states(self) -> np.ndarray:
+        """The reference trajectory, (samples, n_states)."""
+        return self._task.reference_states()
+
+    def reference_inputs(self) -> np.ndarray:
+        """The inverse-statics rest lengths along the reference, (samples, n_cables), m."""
+        return self._task.reference_inputs()
+
+    def rest_lengths_to_action(self, u) -> np.ndarray:
+        """Rest lengths (m) expressed in this env's action units (identity in metres mode)."""
+        u = np.asarray(u, dtype=np.float64)
+        if self._config["action_mode"] == "metres":
+            return u.astype(np.float32)
+        info = self._task.info()
+        lo, hi = info["rest_length_low"], info["rest_length_high"]
+        return ((2 * u - lo - hi) / (hi - lo)).astype(np.float32)

@@ -1,0 +1,106 @@
+"""``ultraspine/Bend2D-v0``: the planar one-vertebra spine follows the bending reference."""
+
+from __future__ import annotations
+
+from ._base import BendEnv
+
+
+class Bend2DEnv(BendEnv):
+    r"""
+    ## Description
+    The planar ULTRA Spine: one moving vertebra (an inverted Y of four point masses) held above
+    a fixed one by four elastic cables (two vertical, two saddle). The goal is to follow the
+    counter-clockwise bend of the original work: the vertebra's centre moves along an arc of
+    radius 0.1 m about the fixed vertebra's centre while it turns with the arc, from 0 to
+    β = −π/16 over 0.5 s (minimum-jerk profile), then holds the pose for 0.1 s. The dynamics
+    (physical cable law, RK4 at h = 1 ms, one internal step per 1 ms control step) run in Rust.
+
+    ## Action Space
+    `Box(-1, 1, (4,), float32)` by default (``action_mode="normalized"``): each entry is
+    mapped linearly to a cable rest length in [low_j, high_j], the span of the task's
+    inverse-statics reference inputs widened by ``action_margin`` (0.02 m) on both sides.
+    With ``action_mode="metres"`` the action *is* the rest lengths, `Box(low, high, (4,),
+    float32)` in metres (what the MPC policies produce). Entries outside the box are clipped
+    and counted in ``info["clipped_actions"]``; NaN or infinite entries raise ``ValueError``
+    naming the index and leave the environment unchanged.
+
+    | Num | Action (cable rest length)                          | Min (normalised) | Max | Unit      |
+    |-----|-----------------------------------------------------|------------------|-----|-----------|
+    | 0   | vertical cable, left leg tip → left leg tip         | -1               | 1   | m (range) |
+    | 1   | vertical cable, right leg tip → right leg tip       | -1               | 1   | m (range) |
+    | 2   | saddle cable, fixed top node → moving left leg tip  | -1               | 1   | m (range) |
+    | 3   | saddle cable, fixed top node → moving right leg tip | -1               | 1   | m (range) |
+
+    ## Observation Space
+    `Box(low, high, (28,), float32)` with finite bounds: positions ±1 m, angles ±π rad,
+    velocities ±20 m/s or rad/s (or twice the reference's
+    largest velocity where that is larger, as with ``timing="paper"``), the previous action within the action box.
+
+    | Num   | Observation                                                   | Unit            |
+    |-------|---------------------------------------------------------------|-----------------|
+    | 0–1   | centre x, z of the moving vertebra                            | m               |
+    | 2     | rotation θ of the moving vertebra                             | rad             |
+    | 3–4   | centre velocities ẋ, ż                                        | m/s             |
+    | 5     | angular velocity θ̇                                            | rad/s           |
+    | 6–11  | reference state 1 step ahead (same layout as 0–5)             | m, rad, m/s ... |
+    | 12–17 | reference state 10 steps ahead                                | m, rad, m/s ... |
+    | 18–23 | reference state 50 steps ahead                                | m, rad, m/s ... |
+    | 24–27 | previous action (action units; at reset: the initial rest lengths) | as the action |
+
+    The look-ahead offsets are ``reference_lookahead`` (default (1, 10, 50)); the observation
+    length is 6·(1 + len(reference_lookahead)) + 4. The reference is held beyond its end.
+
+    ## Rewards
+    With e_p the centre's distance from the reference (m) and e_θ the rotation error (rad) after
+    the step, and Δa the change of the normalised action:
+
+    | Component (``info`` key) | Value                                       | Default weight |
+    |--------------------------|---------------------------------------------|----------------|
+    | ``reward_position``      | −position_weight · e_p                      | 100 1/m        |
+    | ``reward_angle``         | −angle_weight · e_θ                         | 10 1/rad       |
+    | ``reward_action_rate``   | −action_rate_weight · mean(Δa²)             | 0.01           |
+    | ``reward_termination``   | −termination_penalty on a terminating step  | 1000           |
+
+    The reward is exactly the sum of the four components.
+
+    ## Starting State
+    The first reference sample (the rest pose, at rest) with the rest lengths of the reference
+    input at t = 0, perturbed on positions and angles by U(−reset_noise_scale,
+    reset_noise_scale) (default 0: deterministic start). ``reset(options={"initial_state": x})``
+    starts from a given state instead.
+
+    ## Episode End
+    ### Termination
+    1. ``collision``: legs of the two vertebrae closer than ``collision_distance`` (5 mm);
+    2. ``non_finite_state``: the integration diverged (the state is left as it was);
+    3. ``out_of_bounds``: a state entry outside the observation bounds.
+
+    The reason is ``info["termination_reason"]`` ("" while running).
+
+    ### Truncation
+    Only through ``max_episode_steps`` = 600 (the task's length: 0.6 s at 1 ms), set by
+    ``gymnasium.make``.
+
+    ## Arguments
+    | Parameter | Default | Description |
+    |---|---|---|
+    | ``timing`` | ``"default"`` | ``"paper"``: the original 404-point, 10 µs reference (episode 399 steps; pass ``max_episode_steps=399``) |
+    | ``variant`` | ``"physical"`` | ``"legacy"``: the ``tcst2018`` model (requires ``timing="paper"``) |
+    | ``noise`` | ``False`` | the seeded §8 state disturbance, reseeded by ``reset(seed=...)`` |
+    | ``action_mode`` | ``"normalized"`` | or ``"metres"`` |
+    | ``action_margin`` | 0.02 | widening of the rest-length range, m |
+    | ``reference_lookahead`` | (1, 10, 50) | reference samples in the observation |
+    | ``position_weight``, ``angle_weight``, ``action_rate_weight``, ``termination_penalty`` | 100, 10, 0.01, 1000 | reward weights |
+    | ``collision_distance`` | 0.005 | m; 0 disables the collision check |
+    | ``reset_noise_scale`` | 0.0 | m and rad |
+    | ``render_mode`` | ``None`` | ``"rgb_array"``: side view drawn in Rust; ``"human"``: the same frames in a matplotlib window (none when headless) |
+    | ``width``, ``height`` | 480, 480 | frame size, pixels |
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    _model = "2d"
+
+    def __init__(self, render_mode: str | None = None, width: int = 480, height: int = 480, **kwargs):
+        super().__init__(1, render_mode, width, height, kwargs)

@@ -1,0 +1,62 @@
+"""Policies as Python objects with ``reset(seed)`` and ``act(obs)`` (product.md §5).
+
+* :class:`ControllerPolicy`: the Rust controllers (``reference-mpc``, ``smoothing-mpc``,
+  ``feedforward``, ``zero-change``) bound to an environment; they read the exact (float64)
+  state and step index from the environment and return rest lengths in metres, so use them
+  with ``action_mode="metres"``.
+* :class:`SB3Policy`: a saved stable-baselines3 model (with its ``vecnormalize.pkl``), in the
+  environment's action units (normalised by default).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+
+#: The built-in controller names.
+CONTROLLERS = ("reference-mpc", "smoothing-mpc", "feedforward", "zero-change")
+
+
+class ControllerPolicy:
+    """A built-in Rust controller driving ``env`` (a Bend2D/Bend3D env, wrapped or not)."""
+
+    def __init__(self, name: str, env):
+        base = env.unwrapped
+        info = base._task.info()
+        vertebrae = info["n_bodies"]
+        self._env = base
+        self._controller = _core.Controller(name, info["task"], vertebrae)
+        self.name = name
+        #: Diagnostics of the last action (status, iterations, solve and act times, fallback).
+        self.diagnostics: dict = {}
+
+    def reset(self, seed: int | None = None) -> None:
+        self._controller.reset(0 if seed is None else int(seed))
+
+    def act(self, obs=None) -> np.ndarray:
+        """Rest lengths (m) for the environment's current state and step (``obs`` is unused:
+        the controllers need the full-precision state)."""
+        u, self.diagnostics = self._controller.act(self._env.state, self._env._task.step_index)
+        return u.astype(np.float32)
+
+
+class SB3Policy:
+    """A saved SB3 model (``ppo_*.zip`` / ``sac_*.zip``) as ``act(obs)``."""
+
+    def __init__(self, path: str | Path):
+        from .cli import load_policy
+
+        self._act = load_policy(path)
+        self.name = f"sb3:{path}"
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, obs) -> np.ndarray:
+        return self._act(obs)
+
+
+__all__ = ["ControllerPolicy", "SB3Policy", "CONTROLLERS"]

@@ -1,0 +1,38 @@
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import ultraspine  # noqa: E402, F401
+
+IDS = ["ultraspine/Bend2D-v0", "ultraspine/Bend3D-v0"]
+
+
+@pytest.fixture(params=IDS)
+def env_id(request):
+    return request.param
+
+
+def rollout(env, seed, steps, action_seed=0):
+    """(observations, rewards, terminated, infos) of a seeded rollout with seeded random actions."""
+    env.action_space.seed(action_seed)
+    obs, _ = env.reset(seed=seed)
+    out = [(obs, None, None, None)]
+    for _ in range(steps):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        out.append((obs, r, term, info))
+        if term or trunc:
+            obs, _ = env.reset()
+            out.append((obs, None, None, None))
+    return out
+
+
+def assert_same(a, b):
+    assert len(a) == len(b)
+    for (o1, r1, t1, i1), (o2, r2, t2, i2) in zip(a, b):
+        assert o1.tobytes() == o2.tobytes()
+        assert r1 == r2 and t1 == t2
+        assert i1 == i2

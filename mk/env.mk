@@ -1,0 +1,29 @@
+# The Gymnasium environments (env/): the pyo3 extension built into .venv, its pytest suite,
+# its throughput bench and the shipped bend2d/bend3d policies. Included by the root Makefile.
+
+.PHONY: env-develop test-env bench-env train-bend2d train-bend3d
+
+# maturin builds the `ultraspine` package (Rust extension + Python sources) into the venv.
+env-develop: venv
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet -m env/Cargo.toml
+
+test-env: env-develop
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q env/tests
+
+bench-env: env-develop
+	$(PY) env/bench/bench_env.py --out $(OUT)/bench_env.json
+
+# Reproduces env/policies/bend2d: PPO, 8 native envs, torch on 1 thread, in three stages
+# (3e6 steps; 2e6 more at lr 1e-4; 1.5e6 more at lr 5e-5), about 36 minutes on 2 cores.
+train-bend2d: env-develop
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 3000000 --seed 0 --out $(OUT)/bend2d-stage1
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 2000000 --seed 1 --out $(OUT)/bend2d-stage2 --resume $(OUT)/bend2d-stage1/ppo_bend2d.zip --learning-rate 1e-4
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1500000 --seed 2 --out env/policies/bend2d --resume $(OUT)/bend2d-stage2/ppo_bend2d.zip --learning-rate 5e-5
+
+EXTRA_TESTS += test-env
+EXTRA_BENCHES += bench-env
+EXTRA_DEMOS += env-develop
+
+# Reproduces env/policies/bend3d (PPO, 1e6 steps, 8 native envs, seed 0).
+train-bend3d: env-develop
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --timesteps 1000000 --seed 0 --out env/policies/bend3d
