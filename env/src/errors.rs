@@ -1,6 +1,6 @@
 //! The one place where core errors become Python exceptions.
 
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use ultraspine_core::SpineError;
 
@@ -17,6 +17,24 @@ pyo3::create_exception!(
     PyValueError,
     "The inverse statics found no equilibrium with every tension above the minimum."
 );
+
+pyo3::create_exception!(
+    _core,
+    PluginError,
+    PyValueError,
+    "A policy plugin was refused: another ABI version, other dimensions, no UltraSpine ABI, or \
+     its create function failed."
+);
+
+/// Map a plugin-loading error: a missing file is `FileNotFoundError`, everything else
+/// `PluginError` (a `ValueError`).
+pub fn plugin_to_py(e: ultraspine_plugin::PluginError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        ultraspine_plugin::PluginError::Load { ref path, .. } if !path.exists() => PyFileNotFoundError::new_err(msg),
+        _ => PluginError::new_err(msg),
+    }
+}
 
 /// Map a core error to its Python exception: bad arguments (including a state at the Euler
 /// singularity) are `ValueError`, failed integrations `SimulationError` (a `RuntimeError`),

@@ -943,6 +943,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<policies::Controller>()?;
     m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
     m.add("InfeasiblePoseError", py.get_type::<errors::InfeasiblePoseError>())?;
+    m.add("PluginError", py.get_type::<errors::PluginError>())?;
     m.add("TENSION_SCALE", render::TENSION_SCALE)?;
     m.add("TASKS", TaskName::ALL.iter().map(|t| t.as_str()).collect::<Vec<_>>())?;
     Ok(())

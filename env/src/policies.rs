@@ -9,15 +9,17 @@ use ultraspine_controllers::{
     Feedforward, Policy, ReferenceMpc, ReferenceMpcConfig, SmoothingMpc, SmoothingMpcConfig, ZeroChange,
 };
 use ultraspine_core::Task;
+use ultraspine_plugin::PluginPolicy;
 
 use crate::bend::shared_task;
-use crate::errors::{control_to_py, to_py};
+use crate::errors::{control_to_py, plugin_to_py, to_py};
 
 enum Any {
     Reference(Box<ReferenceMpc>),
     Smoothing(Box<SmoothingMpc>),
     Feedforward(Feedforward),
     ZeroChange(ZeroChange),
+    Plugin(Box<PluginPolicy>),
 }
 
 impl Any {
@@ -27,11 +29,13 @@ impl Any {
             Self::Smoothing(p) => p.as_mut(),
             Self::Feedforward(p) => p,
             Self::ZeroChange(p) => p,
+            Self::Plugin(p) => p.as_mut(),
         }
     }
 }
 
-/// A built-in controller (`reference-mpc`, `smoothing-mpc`, `feedforward`, `zero-change`) for a
+/// A built-in controller (`reference-mpc`, `smoothing-mpc`, `feedforward`, `zero-change`), or
+/// a C-ABI policy plugin (`plugin:PATH.so`, see `plugin/include/ultraspine_policy.h`), for a
 /// task, planning with the same model and control period as the environments:
 /// `Controller(name, task="bend2d", vertebrae=3)`, `reset(seed)`, `act(state, step)` →
 /// `(rest_lengths_m, diagnostics)`. `act` releases the GIL.
@@ -56,6 +60,10 @@ impl Controller {
             )),
             "feedforward" => Any::Feedforward(Feedforward::new(&task)),
             "zero-change" => Any::ZeroChange(ZeroChange::new(&task)),
+            plugin if plugin.starts_with("plugin:") => {
+                let path = std::path::Path::new(&plugin["plugin:".len()..]);
+                Any::Plugin(Box::new(PluginPolicy::load(path, &task).map_err(plugin_to_py)?))
+            }
             other => {
                 return Err(control_to_py(ultraspine_controllers::ControlError::UnknownPolicy(
                     other.to_string(),

@@ -125,6 +125,10 @@ pub struct PluginPolicy {
 // `&mut self` on every call guarantees; moving the instance between threads is allowed.
 unsafe impl Send for PluginPolicy {}
 
+// SAFETY: no `&self` method calls into the plugin (only `name`, which reads a Rust string);
+// every call into the plugin takes `&mut self`, so shared references cannot race in it.
+unsafe impl Sync for PluginPolicy {}
+
 fn symbol<T: Copy>(lib: &Library, path: &Path, name: &'static str) -> Result<T, PluginError> {
     let mut bytes = name.as_bytes().to_vec();
     bytes.push(0);

@@ -19,9 +19,9 @@ import copyreg
 import gymnasium as gym
 
 from . import _core
-from ._core import InfeasiblePoseError, SimulationError, Simulator
+from ._core import InfeasiblePoseError, PluginError, SimulationError, Simulator
 
-__all__ = ["Simulator", "SimulationError", "InfeasiblePoseError", "EPISODE_STEPS"]
+__all__ = ["Simulator", "SimulationError", "InfeasiblePoseError", "PluginError", "EPISODE_STEPS"]
 __version__ = "0.1.0"
 
 #: Control steps of an episode of the default timing (0.5 s bend + 0.1 s hold at 1 ms).

@@ -1,7 +1,8 @@
 """Policies as Python objects with ``reset(seed)`` and ``act(obs)`` (product.md §5).
 
 * :class:`ControllerPolicy`: the Rust controllers (``reference-mpc``, ``smoothing-mpc``,
-  ``feedforward``, ``zero-change``) bound to an environment; they read the exact (float64)
+  ``feedforward``, ``zero-change``) or a C-ABI policy plugin (``plugin:PATH.so``, see
+  ``plugin/include/ultraspine_policy.h``) bound to an environment; they read the exact (float64)
   state and step index from the environment and return rest lengths in metres, so use them
   with ``action_mode="metres"``.
 * :class:`SB3Policy`: a saved stable-baselines3 model (with its ``vecnormalize.pkl``), in the
