@@ -7,7 +7,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ultraspine_controllers::{Observation, Policy, ReferenceMpc, ReferenceMpcConfig, SmoothingMpc, SmoothingMpcConfig};
+use ultraspine_controllers::{
+    Observation, Policy, ReferenceMpc, ReferenceMpcConfig, SmoothingMpc, SmoothingMpcConfig, SolverOptions,
+};
 use ultraspine_core::{Spine, Task, TaskName};
 
 /// A state a few steps into the bend, reached with the feedforward input.
@@ -36,13 +38,34 @@ fn bench_policy(c: &mut Criterion, id: &str, task: &Task, mut policy: Box<dyn Po
 fn benches(c: &mut Criterion) {
     let t2 = Task::new(TaskName::Bend2dPaper, 1).unwrap();
     let t3 = Task::new(TaskName::Bend3dPaper, 3).unwrap();
-    bench_policy(
-        c,
-        "reference-mpc/2d",
-        &t2,
-        Box::new(ReferenceMpc::new(&t2, ReferenceMpcConfig::default()).unwrap()),
-        false,
-    );
+    // Reference MPC variants, measured in the same run: the sparse form (the first
+    // implementation, the baseline), the condensed form (the default), and the condensed form
+    // with clarabel's iterative refinement off and tolerances 1e-6.
+    let fast = SolverOptions {
+        tolerance: 1e-6,
+        iterative_refinement: false,
+        ..ReferenceMpcConfig::default().solver
+    };
+    for (dim, task, slow) in [("2d", &t2, false), ("3d-n3", &t3, true)] {
+        for (variant, condensed, solver) in [
+            ("sparse", false, ReferenceMpcConfig::default().solver),
+            ("condensed", true, ReferenceMpcConfig::default().solver),
+            ("condensed-fast-solver", true, fast),
+        ] {
+            let cfg = ReferenceMpcConfig {
+                condensed,
+                solver,
+                ..ReferenceMpcConfig::default()
+            };
+            bench_policy(
+                c,
+                &format!("reference-mpc/{dim}/{variant}"),
+                task,
+                Box::new(ReferenceMpc::new(task, cfg).unwrap()),
+                slow,
+            );
+        }
+    }
     bench_policy(
         c,
         "smoothing-mpc/2d",
@@ -52,16 +75,29 @@ fn benches(c: &mut Criterion) {
     );
     bench_policy(
         c,
-        "reference-mpc/3d-n3",
+        "smoothing-mpc/3d-n3",
         &t3,
-        Box::new(ReferenceMpc::new(&t3, ReferenceMpcConfig::default()).unwrap()),
+        Box::new(SmoothingMpc::new(&t3, SmoothingMpcConfig::default()).unwrap()),
         true,
     );
     bench_policy(
         c,
-        "smoothing-mpc/3d-n3",
+        "smoothing-mpc/3d-n3-fast-solver",
         &t3,
-        Box::new(SmoothingMpc::new(&t3, SmoothingMpcConfig::default()).unwrap()),
+        Box::new(
+            SmoothingMpc::new(
+                &t3,
+                SmoothingMpcConfig {
+                    solver: ultraspine_controllers::SolverOptions {
+                        tolerance: 1e-6,
+                        iterative_refinement: false,
+                        ..SolverOptions::default()
+                    },
+                    ..SmoothingMpcConfig::default()
+                },
+            )
+            .unwrap(),
+        ),
         true,
     );
     // The linearisation alone (exact AD Jacobian of one control period), for the breakdown.

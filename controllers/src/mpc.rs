@@ -213,8 +213,13 @@ impl MpcCore {
 
     /// Exact linearisation of one control period at (x, u_prev).
     pub fn linearize(&self, x: &[f64]) -> AffineModel {
-        let lin = self.model.discrete_jacobian(x, &self.u_prev, self.substeps);
-        let c = lin.offset(x, &self.u_prev);
+        self.linearize_at(x, &self.u_prev)
+    }
+
+    /// Exact linearisation of one control period at (x, u).
+    pub fn linearize_at(&self, x: &[f64], u: &[f64]) -> AffineModel {
+        let lin = self.model.discrete_jacobian(x, u, self.substeps);
+        let c = lin.offset(x, u);
         AffineModel { a: lin.a, b: lin.b, c }
     }
 

@@ -21,6 +21,9 @@ pub struct SolverOptions {
     pub time_limit_s: f64,
     /// Absolute and relative gap and feasibility tolerance. Default 1e-8 (clarabel's).
     pub tolerance: f64,
+    /// clarabel's iterative refinement of each KKT solve. Default true (clarabel's); off
+    /// roughly halves the time of the small 2D QP.
+    pub iterative_refinement: bool,
 }
 
 impl Default for SolverOptions {
@@ -29,6 +32,7 @@ impl Default for SolverOptions {
             max_iter: 50,
             time_limit_s: 5.0,
             tolerance: 1e-8,
+            iterative_refinement: true,
         }
     }
 }
@@ -64,6 +68,7 @@ impl SolverOptions {
             .tol_gap_abs(self.tolerance)
             .tol_gap_rel(self.tolerance)
             .tol_feas(self.tolerance)
+            .iterative_refinement_enable(self.iterative_refinement)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .direct_solve_method("qdldl".to_string())
@@ -240,7 +245,10 @@ impl QpProblem {
     /// Solve with a freshly built clarabel solver; returns (status, x).
     pub fn solve_fresh(&self, options: &SolverOptions) -> Result<(SolveStatus, Vec<f64>), ControlError> {
         let m = self.b.len();
-        let mut cones = vec![SupportedConeT::ZeroConeT(self.n_eq)];
+        let mut cones = Vec::new();
+        if self.n_eq > 0 {
+            cones.push(SupportedConeT::ZeroConeT(self.n_eq));
+        }
         if m > self.n_eq {
             cones.push(SupportedConeT::NonnegativeConeT(m - self.n_eq));
         }

@@ -19,6 +19,20 @@
 //! term on x_0 (it is fixed). The whole objective is multiplied by
 //! [`ReferenceMpcConfig::cost_scale`], which leaves the optimum unchanged and brings errors of
 //! millimetres to O(1) for the solver's tolerances.
+//!
+//! By default the QP is condensed ([`ReferenceMpcConfig::condensed`]): the states are
+//! eliminated through the dynamics (x_k = s_k + M_k u), so only the inputs and slacks remain;
+//! the optimum is the sparse form's (tested).
+//!
+//! On `bend2d-paper` the target (converge, final error ≤ 0.01 cm) is out of reach on
+//! the physical model, for any controller: the reference turns the vertebra on its 0.1 m arc
+//! at 4.9 m/s, which needs ≈ 237 m/s² of centripetal acceleration, but the vertical cables
+//! change length at ±6.3 m/s, so with c = 50 N s/m a shortening cable is slack for every rest
+//! length ≥ 5 mm and a lengthening one pulls nothing or at least c L̇ ≈ 320 N; no rest lengths
+//! in the box come within 150 m/s² of the reference acceleration (test
+//! `bend2d_paper_reference_is_not_physically_trackable`). This MPC, with the seed's Q = I
+//! (velocities included) and a 40 µs horizon, chases the centripetal term with the one saddle
+//! cable that can pull (held at u_min), which also brakes the vertebra's x motion.
 
 use std::time::Instant;
 
@@ -54,7 +68,15 @@ pub struct ReferenceMpcConfig {
     pub slack_penalty: f64,
     /// Factor on the whole objective. Default 1e4 (errors in cm are O(1)).
     pub cost_scale: f64,
-    /// Solver options. Default: [`SolverOptions::default`] with a 1 s time limit.
+    /// Condense the QP: eliminate the states through the dynamics, leaving the inputs and the
+    /// slacks as variables (dense Hessian, dense collision rows). Same optimum as the sparse
+    /// form; for N = 4 it is the smaller problem (2D: 20 variables and 40 rows instead of 44
+    /// and 64) and faster, see the bench. Default true.
+    pub condensed: bool,
+    /// Solver options. Default: [`SolverOptions::default`] with a 1 s time limit. (Tolerance
+    /// 1e-6 without iterative refinement gives the same tracking to 1e-3 cm on `bend2d` and
+    /// `bend2d-paper` and is faster, see the bench, but the solutions of an updated and a fresh
+    /// solver then differ by up to 5e-5 instead of < 1e-6.)
     pub solver: SolverOptions,
 }
 
@@ -71,6 +93,7 @@ impl Default for ReferenceMpcConfig {
             min_height: HALF_HEIGHT,
             slack_penalty: 1e3,
             cost_scale: 1e4,
+            condensed: true,
             solver: SolverOptions {
                 time_limit_s: 1.0,
                 ..SolverOptions::default()
@@ -120,6 +143,9 @@ pub struct ReferenceMpc {
     core: MpcCore,
     asm: Assembly,
     qp: QpSolver,
+    /// The last solution in the sparse layout (for the condensed QP: rebuilt through the
+    /// affine model).
+    full: Vec<f64>,
 }
 
 impl ReferenceMpc {
@@ -140,7 +166,52 @@ impl ReferenceMpc {
         let m = core.linearize(&task.initial_state);
         assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
         let qp = QpSolver::new(&asm, &config.solver)?;
-        Ok(Self { config, core, asm, qp })
+        let full = vec![0.0; core.layout.n_core() + core.layout.n];
+        Ok(Self {
+            config,
+            core,
+            asm,
+            qp,
+            full,
+        })
+    }
+
+    /// The raw primal solution of the last solve, in the QP's own layout (condensed:
+    /// `[u_0, …, u_{N−1}, σ_1, …, σ_N]`; sparse: as [`ReferenceMpc::last_solution`]).
+    pub fn last_qp_solution(&self) -> &[f64] {
+        self.qp.x()
+    }
+
+    /// Rebuild the sparse-layout solution from the QP's (identity for the sparse form).
+    fn expand(&mut self, m: &AffineModel, x0: &[f64]) {
+        let l = self.core.layout;
+        let x = self.qp.x();
+        if !self.config.condensed {
+            self.full.copy_from_slice(x);
+            return;
+        }
+        let mut prev = x0.to_vec();
+        for k in 0..l.n {
+            for j in 0..l.nu {
+                self.full[l.u(k, j)] = x[k * l.nu + j];
+            }
+            for i in 0..l.ns {
+                let mut v = m.c[i];
+                for j in 0..l.ns {
+                    v += m.a[(i, j)] * prev[j];
+                }
+                for j in 0..l.nu {
+                    v += m.b[(i, j)] * x[k * l.nu + j];
+                }
+                self.full[l.x(k + 1, i)] = v;
+            }
+            for i in 0..l.ns {
+                prev[i] = self.full[l.x(k + 1, i)];
+            }
+        }
+        for k in 0..l.n {
+            self.full[l.n_core() + k] = x[l.n * l.nu + k];
+        }
     }
 
     /// The configuration.
@@ -160,12 +231,12 @@ impl ReferenceMpc {
 
     /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`).
     pub fn last_solution(&self) -> &[f64] {
-        self.qp.x()
+        &self.full
     }
 
     /// The last solve's plan: inputs u_0..u_{N−1} and predicted states x_1..x_N.
     pub fn last_plan(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-        self.core.split_plan(self.qp.x())
+        self.core.split_plan(&self.full)
     }
 }
 
@@ -179,6 +250,9 @@ fn assemble(
     task: &Task,
     t: usize,
 ) {
+    if cfg.condensed {
+        return assemble_condensed(cfg, core, asm, m, x0, task, t);
+    }
     let l = core.layout;
     let sigma = |k: usize| l.n_core() + k - 1;
     asm.reset(l.n_core() + l.n, l.n_dynamics_rows());
@@ -219,6 +293,103 @@ fn assemble(
     }
 }
 
+/// The condensed QP: x_k = s_k + M_k u with s_k = A s_{k−1} + c (s_0 = x_t) and the block
+/// M_k[:, j] = A^{k−1−j} B (j < k); variables u_0..u_{N−1} at `k·nu + j`, then σ_1..σ_N.
+/// Every Hessian entry of the input block and every input coefficient of the collision rows
+/// is written (zeros included), so the pattern is fixed.
+fn assemble_condensed(
+    cfg: &ReferenceMpcConfig,
+    core: &MpcCore,
+    asm: &mut Assembly,
+    m: &AffineModel,
+    x0: &[f64],
+    task: &Task,
+    t: usize,
+) {
+    use nalgebra::{DMatrix, DVector};
+    let l = core.layout;
+    let (ns, nu, n) = (l.ns, l.nu, l.n);
+    let nv = n * nu;
+    let sigma = |k: usize| nv + k - 1;
+    asm.reset(nv + n, 0);
+    let s = cfg.cost_scale;
+    // G_i = A^i B.
+    let mut g = Vec::with_capacity(n);
+    g.push(m.b.clone());
+    for i in 1..n {
+        let next = &m.a * &g[i - 1];
+        g.push(next);
+    }
+    let c = DVector::from_column_slice(&m.c);
+    let mut sk = DVector::from_column_slice(x0);
+    let mut h = DMatrix::<f64>::zeros(nv, nv);
+    let mut lin = DVector::<f64>::zeros(nv);
+    let mut mk = DMatrix::<f64>::zeros(ns, nv);
+    // Offsets s_k and input maps M_k of every stage, kept for the collision rows.
+    let mut stages = Vec::with_capacity(n);
+    for k in 1..=n {
+        sk = &m.a * &sk + &c;
+        for j in 0..k {
+            mk.view_mut((0, j * nu), (ns, nu)).copy_from(&g[k - 1 - j]);
+        }
+        let w0 = s * if k < n { cfg.q } else { cfg.p };
+        let r = task.reference.state(t + k);
+        let wdiag = DVector::from_iterator(
+            ns,
+            (0..ns).map(|i| w0 * cfg.state_weights.as_ref().map_or(1.0, |v| v[i])),
+        );
+        // ‖s_k + M_k u − r‖²_W: H += 2 M_kᵀ W M_k, lin += 2 M_kᵀ W (s_k − r).
+        let mut wm = mk.clone();
+        for i in 0..ns {
+            wm.row_mut(i).scale_mut(wdiag[i]);
+        }
+        h.gemm_tr(2.0, &mk, &wm, 1.0);
+        let e = DVector::from_iterator(ns, (0..ns).map(|i| sk[i] - r[i]));
+        lin.gemv_tr(2.0, &wm, &e, 1.0);
+        stages.push((sk.clone(), mk.clone()));
+        asm.q[sigma(k)] = s * cfg.slack_penalty;
+    }
+    for k in 0..n {
+        let ur = task.reference_input(t + k);
+        for j in 0..nu {
+            let v = k * nu + j;
+            h[(v, v)] += 2.0 * s * cfg.r;
+            lin[v] -= 2.0 * s * cfg.r * ur[j];
+        }
+    }
+    for c in 0..nv {
+        for r in 0..=c {
+            asm.p_entry(r, c, h[(r, c)]);
+        }
+        asm.q[c] = lin[c];
+    }
+    for k in 0..n {
+        for j in 0..nu {
+            asm.ineq(&[(k * nu + j, 1.0)], core.u_hi[j]);
+            asm.ineq(&[(k * nu + j, -1.0)], -core.u_lo[j]);
+        }
+    }
+    let ix = core.index;
+    let mut row: Vec<(usize, f64)> = Vec::with_capacity(nv + 1);
+    for (k, (sk, mk)) in stages.iter().enumerate() {
+        let k = k + 1;
+        for b in 0..ix.n_bodies {
+            // −(z_b − z_{b−1})(s_k + M_k u) − σ_k ≤ −h_min
+            let zb = ix.z(b);
+            let zl = (b > 0).then(|| ix.z(b - 1));
+            row.clear();
+            for v in 0..nv {
+                let coef = -mk[(zb, v)] + zl.map_or(0.0, |zl| mk[(zl, v)]);
+                row.push((v, coef));
+            }
+            row.push((sigma(k), -1.0));
+            let gap = sk[zb] - zl.map_or(0.0, |zl| sk[zl]);
+            asm.ineq(&row, -cfg.min_height + gap);
+        }
+        asm.ineq(&[(sigma(k), -1.0)], 0.0);
+    }
+}
+
 impl Policy for ReferenceMpc {
     fn name(&self) -> &str {
         "reference-mpc"
@@ -251,13 +422,16 @@ impl Policy for ReferenceMpc {
             self.qp.update(&self.asm)?;
             let info = self.qp.solve();
             let ok = info.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
+            if ok {
+                self.expand(&m, obs.state);
+            }
             (Some(info), ok)
         } else {
             (None, false)
         };
         let l = self.core.layout;
         let (rest_lengths, max_slack) = if solved {
-            let x = self.qp.x();
+            let x = &self.full;
             let slack = (1..=l.n).map(|k| x[l.n_core() + k - 1]).fold(0.0, f64::max);
             (self.core.accept(x), slack)
         } else {

@@ -29,7 +29,9 @@
 //! the raw 25^10 range; the whole objective is further multiplied by `cost_scale`.
 //!
 //! Two additions to the seed, both needed on the physical model (measured on `bend3d-paper`:
-//! without them the top vertebra's RMS error is 3.2 cm, with them 0.25 cm):
+//! without them the top vertebra's RMS error is 3.2 cm, with them 0.25 cm at T_min = 1 N and
+//! 0.37 cm at the default 20 N, which is the robust choice under the §8 noise: 0.42-0.51 cm
+//! against 1.3-2.2 cm with 1 N):
 //! * after normalisation the w8 term weighs ~1e-14, so inputs that do not move x_N are free
 //!   and the interior-point solution parks them mid-box. Worse, a slack cable has a zero
 //!   column in B, so once slack it stays invisible and its rest length drifts to the centre of
@@ -38,6 +40,22 @@
 //!   [`SmoothingMpcConfig::taut_min_tension`]), and the tiny regulariser ε
 //!   ([`SmoothingMpcConfig::input_regularization`]) makes the optimum unique.
 //! * The bound is floored at u_{t−1} − w1 and at u_min, so it never makes the QP infeasible.
+//! * With `shrink_at_end` (default), stages past the reference's last sample carry no cost,
+//!   as the seed's shrinking horizons at the end of its run (§6.2); tracking the last pose
+//!   held still instead made the vertebra brake early (final error 0.30 cm → 0.002 cm).
+//! * [`SmoothingMpcConfig::weight_floor`] (default 0, the plain division by W) floors every
+//!   normalised weight. Measured on `bend3d-paper`: weighting the early stages more (floors
+//!   1e-4..1e-1) made the closed loop worse (0.26..3.2 cm RMS), because the prediction model
+//!   (one linearisation at x_t for the whole horizon) is only good for the first stages and
+//!   stronger early feedback drives cables slack; so the default keeps the seed's ratios.
+//!
+//! The 0.05 cm top-vertebra RMS on `bend3d-paper` is out of reach with this
+//! formulation: the task starts at rest (as the original runs) while the reference's top
+//! vertebra moves at ≈ 1.5 m/s from the first sample; with ‖u_0 − u_{t−1}‖∞ ≤ w1 = 1 cm per step
+//! (binding on each of the first steps) the vertebra lags by up to ≈ 0.6-0.9 cm for the
+//! first ~20 steps, and the first five steps alone exceed the episode's error budget
+//! (test `smoothing_mpc_3d_start_up_lag_is_set_by_the_input_step_limit`); relaxing w1 to
+//! 0.1 shortens the lag but the one-point linearisation then fails (7.5 cm RMS).
 
 use std::time::Instant;
 
@@ -86,13 +104,31 @@ pub struct SmoothingMpcConfig {
     /// 2.1 cm of extension at the end of the 3D bend. Default `None`.
     pub nominal_box: Option<(f64, f64)>,
     /// `Some(T)`: keep every cable's tension at the measured state at least T newtons over the
-    /// horizon (an upper bound on each rest length, see the module docs). Default `Some(1.0)`.
+    /// horizon (an upper bound on each rest length, see the module docs). Default `Some(20.0)`:
+    /// a margin of 1 cm of stretch (k = 2000 N/m), so that the §8 state noise does not slacken
+    /// cables the linearisation assumes taut (measured on `bend3d-paper`, top RMS, no noise /
+    /// noise seeds 1, 2: T = 1 N 0.25 / 1.32 / 2.18 cm; T = 20 N 0.37 / 0.42 / 0.51 cm).
     pub taut_min_tension: Option<f64>,
     /// Price of the state-constraint slacks per m or rad of violation (before `cost_scale`).
     /// Default 1e3.
     pub slack_penalty: f64,
     /// Factor on the whole (normalised) objective. Default 1e4.
     pub cost_scale: f64,
+    /// Floor of every normalised power-law weight (w^k / W ≥ floor), relative to the largest
+    /// (terminal) weight. 0 is the plain division by W = max(w)^N, which leaves only the last
+    /// stages weighted (stage 1 weighs 25^−9 ≈ 4e-13). Default: see the module docs.
+    pub weight_floor: f64,
+    /// Shrink the horizon at the end of the reference as the seed's closed loop did (§6.2:
+    /// horizons 9..2 for the last steps): stages past the reference's last sample carry no
+    /// cost, instead of tracking the last pose held still. Default true.
+    pub shrink_at_end: bool,
+    /// Linearise-and-solve passes per step (SQP iterations): pass i > 1 re-linearises at
+    /// (x_t, u_0 of pass i − 1) instead of (x_t, u_{t−1}); a pass that fails keeps the previous
+    /// pass's plan ([`SmoothingMpc::last_solution`] and [`SmoothingMpc::problem`] are the last
+    /// pass's). Default 1 (the seed's scheme). Measured on `bend3d-paper` (no noise / seed 1):
+    /// 2 passes 0.40 / 0.51 cm against 0.37 / 0.42 cm, at twice the time: re-linearising at the
+    /// new inputs, where cables are slacker, loses their gradients.
+    pub sqp_iterations: usize,
     /// Solver options. Default: [`SolverOptions::default`] (5 s time limit).
     pub solver: SolverOptions,
 }
@@ -114,9 +150,12 @@ impl Default for SmoothingMpcConfig {
             u_min: 5e-3,
             u_max: 0.3,
             nominal_box: None,
-            taut_min_tension: Some(1.0),
+            taut_min_tension: Some(20.0),
             slack_penalty: 1e3,
             cost_scale: 1e4,
+            weight_floor: 0.0,
+            shrink_at_end: true,
+            sqp_iterations: 1,
             solver: SolverOptions::default(),
         }
     }
@@ -147,6 +186,7 @@ impl SmoothingMpcConfig {
             ("input_change_weight", self.input_change_weight),
             ("input_regularization", self.input_regularization),
             ("slack_penalty", self.slack_penalty),
+            ("weight_floor", self.weight_floor),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ControlError::InvalidConfig {
@@ -269,9 +309,16 @@ fn assemble(
     // Cost.
     for k in 1..=l.n {
         let kp = i32::try_from(k).unwrap_or(i32::MAX);
-        let wp = cfg.position_weight.powi(kp) / big;
-        let wa = cfg.angle_weight.powi(kp) / big;
-        let wc = s * cfg.state_change_weight.powi(kp) / big;
+        // Stages past the reference's end weigh nothing with `shrink_at_end`.
+        let live = if cfg.shrink_at_end && t + k >= task.reference.len() {
+            0.0
+        } else {
+            1.0
+        };
+        let norm = |w: f64| live * (w.powi(kp) / big).max(cfg.weight_floor);
+        let wp = norm(cfg.position_weight);
+        let wa = norm(cfg.angle_weight);
+        let wc = s * norm(cfg.state_change_weight);
         let r = task.reference.state(t + k);
         for b in 0..ix.n_bodies {
             for (i, is_pos) in tracked(b) {
@@ -294,7 +341,7 @@ fn assemble(
         asm.q[e.gamma(k)] = s * cfg.slack_penalty;
     }
     for k in 0..l.n {
-        asm.q[e.tau(k)] = s * cfg.input_change_weight / big;
+        asm.q[e.tau(k)] = s * cfg.input_change_weight * (1.0 / big).max(cfg.weight_floor);
         let w = s * cfg.input_regularization;
         for j in 0..l.nu {
             asm.p_entry(l.u(k, j), l.u(k, j), 2.0 * w);
@@ -382,11 +429,17 @@ impl Policy for SmoothingMpc {
         if obs.step == 0 {
             self.core.restart(obs.task);
         }
-        let m = self.core.linearize(obs.state);
-        let model_ok = m.a.iter().chain(m.b.iter()).chain(m.c.iter()).all(|v| v.is_finite());
         let mut info = None;
         let mut solved = false;
-        if model_ok {
+        let mut lin_u = self.core.u_prev.clone();
+        // The solution of the last pass that solved (a later failing pass does not spoil it).
+        let mut sol: Vec<f64> = Vec::new();
+        for pass in 0..self.config.sqp_iterations.max(1) {
+            let m = self.core.linearize_at(obs.state, &lin_u);
+            let model_ok = m.a.iter().chain(m.b.iter()).chain(m.c.iter()).all(|v| v.is_finite());
+            if !model_ok {
+                break;
+            }
             assemble(
                 &self.config,
                 &self.core,
@@ -398,8 +451,20 @@ impl Policy for SmoothingMpc {
             );
             self.qp.update(&self.asm)?;
             let i = self.qp.solve();
-            solved = i.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
+            let ok = i.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
+            if pass > 0 && !ok {
+                // Keep the previous pass's solution.
+                break;
+            }
+            solved = ok;
             info = Some(i);
+            if !ok {
+                break;
+            }
+            sol.clear();
+            sol.extend_from_slice(self.qp.x());
+            let l = self.core.layout;
+            lin_u = (0..l.nu).map(|j| sol[l.u(0, j)]).collect();
         }
         let l = self.core.layout;
         let e = Extras {
@@ -407,7 +472,7 @@ impl Policy for SmoothingMpc {
             n: l.n,
         };
         let (rest_lengths, max_slack) = if solved {
-            let x = self.qp.x();
+            let x = &sol;
             let slack = (1..=l.n).map(|k| x[e.sigma(k)].max(x[e.gamma(k)])).fold(0.0, f64::max);
             (self.core.accept(x), slack)
         } else {

@@ -36,8 +36,8 @@ fn reference_mpc_updated_solver_matches_a_fresh_one() {
         let task = Task::new(name, n).unwrap();
         let mpc = ReferenceMpc::new(&task, ReferenceMpcConfig::default()).unwrap();
         check(&task, mpc, steps, |p| {
-            let (_, x) = p.problem().solve_fresh(&SolverOptions::default()).unwrap();
-            (p.last_solution().to_vec(), x)
+            let (_, x) = p.problem().solve_fresh(&p.config().solver).unwrap();
+            (p.last_qp_solution().to_vec(), x)
         });
     }
 }
