@@ -17,7 +17,6 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::SpineError;
 use crate::model::{MAX_CABLES, SpineModel};
-use crate::params::Variant;
 
 /// Options of the inverse statics.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,8 +80,7 @@ impl SpineModel {
             }
         }
         let mut g_mat = DMatrix::zeros(d * n, nc);
-        // Column c: minus the accelerations' generalised-force part is linear in T, so take
-        // M q̈ differences: evaluate the generalised force directly from the geometry instead.
+        // Column c: the generalised force of a unit tension in cable c, from the geometry.
         let nodes = self.body_nodes();
         let positions = self.node_positions(&x0);
         for (c, cable) in self.params().cables.iter().enumerate() {
@@ -238,11 +236,6 @@ impl SpineModel {
                 })
             })
             .collect()
-    }
-
-    /// Whether the physical statics applies unchanged (documentation helper for adapters).
-    pub fn statics_is_consistent_with_dynamics(&self) -> bool {
-        self.params().variant == Variant::Physical
     }
 }
 

@@ -11,7 +11,6 @@ const STATE2D: [&str; 6] = ["x", "z", "theta", "dx", "dz", "dtheta"];
 fn tcst2018_derivatives_lengths_and_tensions() {
     let t = Table::load("2d_xidot_test_vectors.csv");
     let model = SpineModel::new(SpineParams::tcst2018()).unwrap();
-    let raw = SpineModel::new(SpineParams::spine2d()).unwrap();
     let mut worst = 0.0f64;
     for r in 0..t.rows.len() {
         let x = t.pick(r, &names(&STATE2D));
@@ -34,7 +33,6 @@ fn tcst2018_derivatives_lengths_and_tensions() {
             // Accelerations near zero (the symmetric cases) are compared against 1 m/s².
             worst = worst.max(rel(xd[3 + i], t.get(r, name), 1.0));
         }
-        let _ = &raw;
     }
     eprintln!("max relative error {worst:e}");
     assert!(worst < 1e-12, "worst relative error {worst:e}");
@@ -192,8 +190,6 @@ fn replay_3d(file: &str) -> (f64, f64, f64) {
     for k in 1..t.rows.len() {
         let u = retraction_to_rest(&t.pick(k, &ucols), &r0);
         model.integrate(&mut x, &u, 1);
-        let want = t.pick(k, &one);
-        let _ = want;
         let want = t.pick(k, &rec);
         for b in 0..3 {
             for i in 0..3 {
