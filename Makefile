@@ -23,6 +23,7 @@ $(VENV)/.installed: $(REQUIREMENTS)
 lint:
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --all-targets -- -D warnings
+	$(CARGO) clippy -p ultraspine-env --all-targets -- -D warnings
 
 test-rust:
 	$(CARGO) test
@@ -34,10 +35,8 @@ test: lint test-rust $(EXTRA_TESTS)
 
 demo: fmu $(EXTRA_DEMOS)
 	$(CARGO) run --release -p ultraspine-core --example feedforward -- $(OUT)/feedforward
-	mkdir -p $(OUT)
-	$(CARGO) run --release -p ultraspine-controllers --example closed_loop > $(OUT)/controllers.md
-	@cat $(OUT)/controllers.md
-	@echo "wrote $(OUT)/feedforward/*.csv, $(OUT)/controllers.md and dist/fmi{2,3}/UltraSpine{2D,3D}.fmu"
+	@cat $(OUT)/report.md
+	@echo "wrote $(OUT)/report.md, $(OUT)/<task>/ (JSON, trajectories, figures), $(OUT)/feedforward/*.csv and dist/fmi{2,3}/UltraSpine{2D,3D}.fmu"
 
 bench: $(EXTRA_BENCHES)
 	$(CARGO) bench -p ultraspine-core --bench dynamics

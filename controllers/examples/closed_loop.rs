@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release -p ultraspine-controllers --example closed_loop -- [--tasks bend2d,bend3d-paper] \
-//!     [--policies reference-mpc,feedforward] [--noise SEED] [--vertebrae N] [--json]
+//!     [--policies reference-mpc,feedforward] [--noise SEED] [--vertebrae N] [--steps N] [--json]
 //! ```
 
 use std::str::FromStr;
@@ -16,6 +16,7 @@ fn main() {
     let mut noise = None;
     let mut vertebrae = 3;
     let mut json = false;
+    let mut steps = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().expect("missing value");
@@ -24,6 +25,7 @@ fn main() {
             "--policies" => policies = value().split(',').map(str::to_string).collect(),
             "--noise" => noise = Some(value().parse::<u64>().expect("seed")),
             "--vertebrae" => vertebrae = value().parse().expect("n"),
+            "--steps" => steps = Some(value().parse::<usize>().expect("steps")),
             "--json" => json = true,
             other => panic!("unknown argument {other}"),
         }
@@ -39,6 +41,8 @@ fn main() {
             let mut policy = policy_by_name(p, &task).expect("policy");
             let options = RunOptions {
                 noise_seed: noise,
+                policy_seed: noise.unwrap_or(0),
+                steps,
                 ..RunOptions::default()
             };
             match run_episode(&task, policy.as_mut(), &options) {

@@ -44,6 +44,17 @@ pub enum ControlError {
     /// The QP could not be set up at all (a bug or a degenerate model; never a per-step status).
     #[error("QP setup failed: {0}")]
     QpSetup(String),
+    /// A policy from outside the crate (a Python object, a remote controller) failed or
+    /// returned something unusable.
+    #[error("policy `{policy}` failed at step {step}: {message}")]
+    External {
+        /// The policy's name.
+        policy: String,
+        /// Control step.
+        step: usize,
+        /// What went wrong.
+        message: String,
+    },
     /// The model refused something (from the core).
     #[error(transparent)]
     Model(#[from] SpineError),

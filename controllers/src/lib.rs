@@ -32,7 +32,10 @@ pub use error::ControlError;
 pub use policy::{Action, Diagnostics, Observation, Policy, SolveStatus};
 pub use qp::{QpProblem, SolverOptions};
 pub use reference_mpc::{ReferenceMpc, ReferenceMpcConfig};
-pub use runner::{ConstraintLimits, Episode, Metrics, RunError, RunOptions, compute_metrics, run_episode};
+pub use runner::{
+    ConstraintLimits, Episode, Metrics, RunError, RunOptions, Summary, SummaryError, compute_metrics, run_episode,
+    run_episode_with, summarize,
+};
 pub use smoothing_mpc::{SmoothingMpc, SmoothingMpcConfig};
 
 use ultraspine_core::Task;

@@ -126,6 +126,12 @@ pub enum RunError {
         /// The policy's error.
         source: ControlError,
     },
+    /// The caller's `after_step` hook asked to stop.
+    #[error("stopped after step {step}")]
+    Stopped {
+        /// Control steps done.
+        step: usize,
+    },
     /// The plant refused the action or diverged.
     #[error("plant failed at step {step}: {source}")]
     Plant {
@@ -138,6 +144,18 @@ pub enum RunError {
 
 /// Run `policy` on `task` in closed loop.
 pub fn run_episode(task: &Task, policy: &mut dyn Policy, options: &RunOptions) -> Result<Episode, RunError> {
+    run_episode_with(task, policy, options, &mut |_| true)
+}
+
+/// [`run_episode`], calling `after_step(steps_done)` after every control step, outside the
+/// timed `act` call (progress bars, interrupt checks); the episode stops with
+/// [`RunError::Stopped`] when it returns false.
+pub fn run_episode_with(
+    task: &Task,
+    policy: &mut dyn Policy,
+    options: &RunOptions,
+    after_step: &mut dyn FnMut(usize) -> bool,
+) -> Result<Episode, RunError> {
     let steps = options.steps.unwrap_or(task.steps);
     let mut params = task.params.clone();
     params.noise.enabled = options.noise_seed.is_some();
@@ -167,6 +185,9 @@ pub fn run_episode(task: &Task, policy: &mut dyn Policy, options: &RunOptions) -
         states.push(spine.state().to_vec());
         inputs.push(action.rest_lengths);
         diagnostics.push(action.diagnostics);
+        if !after_step(step + 1) {
+            return Err(RunError::Stopped { step: step + 1 });
+        }
     }
     let metrics = compute_metrics(
         task,
@@ -237,13 +258,7 @@ pub fn compute_metrics(
     let rms_ang = rms(&sum_ang);
     let mut sorted = act_times_s.to_vec();
     sorted.sort_by(f64::total_cmp);
-    let p95 = if sorted.is_empty() {
-        0.0
-    } else {
-        // Nearest-rank percentile.
-        let rank = ((0.95 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
-        sorted[rank - 1]
-    };
+    let p95 = nearest_rank(&sorted, 0.95);
     let count = act_times_s.len().max(1) as f64;
     let top = n - 1;
     Metrics {
@@ -270,4 +285,181 @@ pub fn compute_metrics(
         solver_failures: diagnostics.iter().filter(|d| d.fallback).count(),
         constraint_violations: violations,
     }
+}
+
+/// Metrics of several episodes of one policy on one task, as the benchmark reports them
+/// (product.md §5): the errors are means over the episodes, the `act` times are pooled over
+/// every step of every episode, the failure and violation counts are sums.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Task name.
+    pub task: String,
+    /// Policy name.
+    pub policy: String,
+    /// Episodes summarised.
+    pub episodes: usize,
+    /// The benchmark's base seed: episode e ran with seed `seed + e`.
+    pub seed: u64,
+    /// Whether the plant was disturbed by the §8 noise.
+    pub noise: bool,
+    /// Control steps of every episode.
+    pub steps: usize,
+    /// Mean over the episodes of [`Metrics::top_rms_position_error_m`], m.
+    pub top_rms_position_error_m: f64,
+    /// Mean of [`Metrics::top_max_position_error_m`], m.
+    pub top_max_position_error_m: f64,
+    /// Mean of [`Metrics::top_final_position_error_m`], m.
+    pub top_final_position_error_m: f64,
+    /// Mean of [`Metrics::top_rms_angle_error_rad`], rad.
+    pub top_rms_angle_error_rad: f64,
+    /// Mean of [`Metrics::top_max_angle_error_rad`], rad.
+    pub top_max_angle_error_rad: f64,
+    /// Mean of [`Metrics::top_final_angle_error_rad`], rad.
+    pub top_final_angle_error_rad: f64,
+    /// Mean RMS position error of every vertebra, bottom first, m.
+    pub rms_position_error_m: Vec<f64>,
+    /// Mean largest position error of every vertebra, m.
+    pub max_position_error_m: Vec<f64>,
+    /// Mean final position error of every vertebra, m.
+    pub final_position_error_m: Vec<f64>,
+    /// Mean RMS bending-angle error of every vertebra, rad.
+    pub rms_angle_error_rad: Vec<f64>,
+    /// Spread of the top vertebra's RMS position error over the episodes (sample standard
+    /// deviation; 0 for one episode), m.
+    pub top_rms_position_error_std_m: f64,
+    /// Mean `act` time over every step, s.
+    pub mean_act_time_s: f64,
+    /// 95th percentile (nearest rank) of the `act` time over every step, s.
+    pub p95_act_time_s: f64,
+    /// Largest `act` time, s.
+    pub max_act_time_s: f64,
+    /// Mean solver iterations per step.
+    pub mean_iterations: f64,
+    /// Steps whose QP was not solved, summed over the episodes.
+    pub solver_failures: usize,
+    /// Failed limit checks, summed over the episodes.
+    pub constraint_violations: usize,
+}
+
+/// Why episodes cannot be summarised together.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SummaryError {
+    /// No episodes.
+    #[error("no episodes to summarise")]
+    Empty,
+    /// The episodes are of different tasks, policies, lengths or noise settings.
+    #[error("episode {index} is of {what} `{got}`, the first of `{expected}`")]
+    Mixed {
+        /// Episode index.
+        index: usize,
+        /// What differs.
+        what: &'static str,
+        /// The first episode's value.
+        expected: String,
+        /// This episode's value.
+        got: String,
+    },
+    /// The act times of an episode do not match its step count.
+    #[error("episode {index} has {got} act times for {expected} steps")]
+    ActTimes {
+        /// Episode index.
+        index: usize,
+        /// Steps of the episode.
+        expected: usize,
+        /// Act times given.
+        got: usize,
+    },
+}
+
+/// Summarise episodes `(metrics, act times of every step)` of one policy on one task, run
+/// with seeds `seed, seed + 1, ...`.
+pub fn summarize(seed: u64, episodes: &[(&Metrics, &[f64])]) -> Result<Summary, SummaryError> {
+    let (first, _) = *episodes.first().ok_or(SummaryError::Empty)?;
+    for (index, (m, times)) in episodes.iter().enumerate() {
+        let mixed = |what, expected: String, got: String| SummaryError::Mixed {
+            index,
+            what,
+            expected,
+            got,
+        };
+        if m.task != first.task {
+            return Err(mixed("task", first.task.clone(), m.task.clone()));
+        }
+        if m.policy != first.policy {
+            return Err(mixed("policy", first.policy.clone(), m.policy.clone()));
+        }
+        if m.steps != first.steps {
+            return Err(mixed("length", first.steps.to_string(), m.steps.to_string()));
+        }
+        if m.noise != first.noise {
+            return Err(mixed("noise", first.noise.to_string(), m.noise.to_string()));
+        }
+        if times.len() != m.steps {
+            return Err(SummaryError::ActTimes {
+                index,
+                expected: m.steps,
+                got: times.len(),
+            });
+        }
+    }
+    let k = episodes.len() as f64;
+    let mean = |f: &dyn Fn(&Metrics) -> f64| episodes.iter().map(|(m, _)| f(m)).sum::<f64>() / k;
+    let mean_vec = |f: &dyn Fn(&Metrics) -> &Vec<f64>| {
+        let mut acc = vec![0.0; f(first).len()];
+        for (m, _) in episodes {
+            for (a, v) in acc.iter_mut().zip(f(m)) {
+                *a += v;
+            }
+        }
+        acc.iter().map(|a| a / k).collect::<Vec<f64>>()
+    };
+    let top_rms = mean(&|m| m.top_rms_position_error_m);
+    let std = if episodes.len() > 1 {
+        (episodes
+            .iter()
+            .map(|(m, _)| (m.top_rms_position_error_m - top_rms).powi(2))
+            .sum::<f64>()
+            / (k - 1.0))
+            .sqrt()
+    } else {
+        0.0
+    };
+    let mut times: Vec<f64> = episodes.iter().flat_map(|(_, t)| t.iter().copied()).collect();
+    let total_steps = times.len().max(1) as f64;
+    let mean_act = times.iter().sum::<f64>() / total_steps;
+    times.sort_by(f64::total_cmp);
+    Ok(Summary {
+        task: first.task.clone(),
+        policy: first.policy.clone(),
+        episodes: episodes.len(),
+        seed,
+        noise: first.noise,
+        steps: first.steps,
+        top_rms_position_error_m: top_rms,
+        top_max_position_error_m: mean(&|m| m.top_max_position_error_m),
+        top_final_position_error_m: mean(&|m| m.top_final_position_error_m),
+        top_rms_angle_error_rad: mean(&|m| m.top_rms_angle_error_rad),
+        top_max_angle_error_rad: mean(&|m| m.top_max_angle_error_rad),
+        top_final_angle_error_rad: mean(&|m| m.top_final_angle_error_rad),
+        rms_position_error_m: mean_vec(&|m| &m.rms_position_error_m),
+        max_position_error_m: mean_vec(&|m| &m.max_position_error_m),
+        final_position_error_m: mean_vec(&|m| &m.final_position_error_m),
+        rms_angle_error_rad: mean_vec(&|m| &m.rms_angle_error_rad),
+        top_rms_position_error_std_m: std,
+        mean_act_time_s: mean_act,
+        p95_act_time_s: nearest_rank(&times, 0.95),
+        max_act_time_s: times.last().copied().unwrap_or(0.0),
+        mean_iterations: mean(&|m| m.mean_iterations),
+        solver_failures: episodes.iter().map(|(m, _)| m.solver_failures).sum(),
+        constraint_violations: episodes.iter().map(|(m, _)| m.constraint_violations).sum(),
+    })
+}
+
+/// Nearest-rank percentile of sorted values (0 for none).
+fn nearest_rank(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
 }

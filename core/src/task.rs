@@ -145,11 +145,39 @@ impl Task {
                 SpineParams::acc2017()
             }
         };
+        Self::with_params(name, params)
+    }
+
+    /// The task `name` on a robot of other parameters (stiffness, damping, node mass, ...):
+    /// the same reference, with the reference inputs and the plant of `params`. `params`
+    /// must be of the task's model and pass [`SpineParams::validate`]; its control period is
+    /// set to the reference's sample spacing.
+    pub fn with_params(name: TaskName, params: SpineParams) -> Result<Self, SpineError> {
+        if params.model != name.model() {
+            return Err(SpineError::InvalidParameter {
+                field: "model".into(),
+                message: format!(
+                    "task {} needs a {:?} model, got {:?}",
+                    name.as_str(),
+                    name.model(),
+                    params.model
+                ),
+            });
+        }
+        params.validate()?;
         let mut params = params;
         let reference = bending_reference(name.model(), params.vertebrae, name.timing());
         // One control step per reference sample: the control period is the sample spacing.
         let substeps = (reference.dt / params.internal_step).round();
-        debug_assert!((substeps * params.internal_step - reference.dt).abs() < 1e-12 * reference.dt);
+        if !(substeps >= 1.0 && (substeps * params.internal_step - reference.dt).abs() < 1e-9 * reference.dt) {
+            return Err(SpineError::InvalidParameter {
+                field: "internal_step".into(),
+                message: format!(
+                    "{} s does not divide the reference's sample spacing {} s",
+                    params.internal_step, reference.dt
+                ),
+            });
+        }
         params.control_substeps = substeps as u32;
         let model = SpineModel::new(params.clone())?;
         let reference_inputs: Vec<Vec<f64>> = model

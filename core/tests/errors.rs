@@ -274,3 +274,41 @@ fn tasks_start_in_equilibrium_with_their_reference_input() {
         );
     }
 }
+
+#[test]
+fn tasks_on_other_parameters_are_in_equilibrium_with_their_own_reference_input() {
+    let base = Task::new(TaskName::Bend3d, 3).unwrap();
+    let params = SpineParams {
+        stiffness: 2.0 * base.params.stiffness,
+        node_mass: 1.5 * base.params.node_mass,
+        ..base.params.clone()
+    };
+    let task = Task::with_params(TaskName::Bend3d, params).unwrap();
+    assert_eq!(task.reference.states, base.reference.states);
+    assert_ne!(task.reference_inputs, base.reference_inputs);
+    let model = SpineModel::new(task.params.clone()).unwrap();
+    let mut xd = vec![0.0; model.n_states()];
+    model.derivative(&task.initial_state, &task.initial_rest_lengths, &mut xd);
+    assert!(xd.iter().all(|a| a.abs() < 1e-9), "{xd:?}");
+
+    let e = Task::with_params(TaskName::Bend2d, base.params.clone()).unwrap_err();
+    assert!(e.to_string().contains("model"), "{e}");
+    let e = Task::with_params(
+        TaskName::Bend3d,
+        SpineParams {
+            internal_step: 3e-4,
+            ..base.params.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("internal_step"), "{e}");
+    let e = Task::with_params(
+        TaskName::Bend3d,
+        SpineParams {
+            stiffness: -1.0,
+            ..base.params.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("stiffness"), "{e}");
+}

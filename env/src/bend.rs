@@ -168,6 +168,12 @@ impl Setup {
             ));
         }
         let base = shared_task(name, config.vertebrae)?;
+        Ok(Self::for_task(config, base))
+    }
+
+    /// The setup of a validated configuration on a given task (e.g. one of other model
+    /// parameters, see [`crate::bench`]); `config.task` names it.
+    pub fn for_task(config: Config, base: Arc<Task>) -> Self {
         let task = if config.noise {
             let mut t = (*base).clone();
             t.params.noise.enabled = true;
@@ -206,7 +212,7 @@ impl Setup {
                 *lim = lim.max(2.0 * peak);
             }
         }
-        Ok(Self {
+        Self {
             limits,
             n_bodies: task.params.vertebrae,
             config,
@@ -217,7 +223,7 @@ impl Setup {
             n_cables,
             dof,
             obs_dim,
-        })
+        }
     }
 
     /// Per-component bounds of the observation (state, reference samples, previous action).
@@ -264,6 +270,75 @@ impl Setup {
     pub fn to_normalized(&self, j: usize, u: f64) -> f64 {
         let (lo, hi) = (self.low[j], self.high[j]);
         (2.0 * u - lo - hi) / (hi - lo)
+    }
+
+    /// The previous action at a reset: the task's initial rest lengths in the action units.
+    pub fn initial_action(&self, prev_action: &mut [f64]) {
+        for (j, a) in prev_action.iter_mut().enumerate().take(self.n_cables) {
+            let u = self.task.initial_rest_lengths[j];
+            *a = if self.config.normalize_actions {
+                self.to_normalized(j, u).clamp(-1.0, 1.0)
+            } else {
+                u.clamp(self.low[j], self.high[j])
+            };
+        }
+    }
+
+    /// Turn a finite action (the configured units, length `n_cables`) into rest lengths (m):
+    /// out-of-range entries are clipped into the action box. `prev_action` becomes the
+    /// clipped action. Returns the clipped count and the mean squared change of the
+    /// normalised action.
+    pub fn apply_action(&self, action: &[f32], prev_action: &mut [f64], rest_lengths: &mut [f64]) -> (u32, f64) {
+        let m = self.n_cables;
+        let mut clipped = 0u32;
+        let mut rate = 0.0;
+        for j in 0..m {
+            let a = f64::from(action[j]);
+            let (lo, hi) = if self.config.normalize_actions {
+                (-1.0, 1.0)
+            } else {
+                (self.low[j], self.high[j])
+            };
+            let c = a.clamp(lo, hi);
+            if c != a {
+                clipped += 1;
+            }
+            rest_lengths[j] = if self.config.normalize_actions {
+                self.to_metres(j, c)
+            } else {
+                c
+            };
+            let (now, before) = if self.config.normalize_actions {
+                (c, prev_action[j])
+            } else {
+                (self.to_normalized(j, c), self.to_normalized(j, prev_action[j]))
+            };
+            rate += (now - before) * (now - before);
+            prev_action[j] = c;
+        }
+        (clipped, rate / m as f64)
+    }
+
+    /// Write the observation of state `x` at step `k` after `prev_action` into `out` (length
+    /// `obs_dim`): state, reference samples ahead, previous action; the state clipped into
+    /// the observation box.
+    pub fn observe(&self, x: &[f64], k: usize, prev_action: &[f64], out: &mut [f32]) {
+        let limits = self.state_limits();
+        let n = self.n_states;
+        for i in 0..n {
+            out[i] = x[i].clamp(-limits[i], limits[i]) as f32;
+        }
+        for (slot, &ahead) in self.config.lookahead.iter().enumerate() {
+            let r = self.task.reference.state(k + ahead);
+            let o = &mut out[n * (slot + 1)..n * (slot + 2)];
+            for i in 0..n {
+                o[i] = r[i].clamp(-limits[i], limits[i]) as f32;
+            }
+        }
+        let o = &mut out[n * (1 + self.config.lookahead.len())..];
+        for j in 0..self.n_cables {
+            o[j] = prev_action[j] as f32;
+        }
     }
 
     /// Index of the bending angle within a vertebra's block (2D θ, 3D G).
@@ -415,14 +490,7 @@ impl BendTask {
         self.noise_seed = noise_seed;
         self.k = 0;
         self.rest_lengths.copy_from_slice(&self.setup.task.initial_rest_lengths);
-        for j in 0..self.setup.n_cables {
-            let u = self.rest_lengths[j];
-            self.prev_action[j] = if self.setup.config.normalize_actions {
-                self.setup.to_normalized(j, u).clamp(-1.0, 1.0)
-            } else {
-                u.clamp(self.setup.low[j], self.setup.high[j])
-            };
-        }
+        self.setup.initial_action(&mut self.prev_action);
         self.clipped_total = 0;
         self.elapsed = 0;
         self.done = false;
@@ -446,34 +514,8 @@ impl BendTask {
         let setup = self.setup.clone();
         let cfg = &setup.config;
         let m = setup.n_cables;
-        let mut clipped = 0u32;
-        let mut rate = 0.0;
         let mut u = [0.0f64; ultraspine_core::MAX_CABLES];
-        for j in 0..m {
-            let a = f64::from(action[j]);
-            let (lo, hi) = if cfg.normalize_actions {
-                (-1.0, 1.0)
-            } else {
-                (setup.low[j], setup.high[j])
-            };
-            let c = a.clamp(lo, hi);
-            if c != a {
-                clipped += 1;
-            }
-            u[j] = if cfg.normalize_actions {
-                setup.to_metres(j, c)
-            } else {
-                c
-            };
-            let (now, before) = if cfg.normalize_actions {
-                (c, self.prev_action[j])
-            } else {
-                (setup.to_normalized(j, c), setup.to_normalized(j, self.prev_action[j]))
-            };
-            rate += (now - before) * (now - before);
-            self.prev_action[j] = c;
-        }
-        rate /= m as f64;
+        let (clipped, rate) = setup.apply_action(action, &mut self.prev_action, &mut u[..m]);
         let u = &u[..m];
         self.rest_lengths.copy_from_slice(u);
         self.clipped_total += u64::from(clipped);
@@ -566,24 +608,7 @@ impl BendTask {
     /// Write the observation into `out` (length `obs_dim`): state, reference samples ahead,
     /// previous action; the state clipped into the observation box.
     pub fn observe(&self, out: &mut [f32]) {
-        let s = &self.setup;
-        let x = self.spine.state();
-        let limits = s.state_limits();
-        let n = s.n_states;
-        for i in 0..n {
-            out[i] = x[i].clamp(-limits[i], limits[i]) as f32;
-        }
-        for (slot, &ahead) in s.config.lookahead.iter().enumerate() {
-            let r = s.task.reference.state(self.k + ahead);
-            let o = &mut out[n * (slot + 1)..n * (slot + 2)];
-            for i in 0..n {
-                o[i] = r[i].clamp(-limits[i], limits[i]) as f32;
-            }
-        }
-        let o = &mut out[n * (1 + s.config.lookahead.len())..];
-        for j in 0..s.n_cables {
-            o[j] = self.prev_action[j] as f32;
-        }
+        self.setup.observe(self.spine.state(), self.k, &self.prev_action, out);
     }
 
     /// A fresh observation vector.

@@ -11,10 +11,13 @@
 //! * [`PyBendTaskBatch`] (`BendTaskBatch`): N of them stepped in one call with the GIL
 //!   released (the native vector environment).
 //! * `Controller`: the controllers crate's built-in policies (`reference-mpc`, ...).
+//! * `run_episode`, `summarize`, `compute_metrics` ([`bench`]): the benchmark's episodes,
+//!   for every kind of policy, through the controllers crate's runner.
 //!
 //! Every core error becomes a Python exception in one place ([`errors::to_py`]); nothing
 //! here panics across the FFI boundary.
 
+mod bench;
 mod bend;
 mod errors;
 mod policies;
@@ -941,6 +944,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBendTask>()?;
     m.add_class::<PyBendTaskBatch>()?;
     m.add_class::<policies::Controller>()?;
+    m.add_function(wrap_pyfunction!(bench::run_episode, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::summarize_episodes, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::metrics_of_trajectory, m)?)?;
     m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
     m.add("InfeasiblePoseError", py.get_type::<errors::InfeasiblePoseError>())?;
     m.add("PluginError", py.get_type::<errors::PluginError>())?;

@@ -1,4 +1,7 @@
 import os
+import shutil
+import subprocess
+from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
@@ -36,3 +39,25 @@ def assert_same(a, b):
         assert o1.tobytes() == o2.tobytes()
         assert r1 == r2 and t1 == t2
         assert i1 == i2
+
+
+PLUGIN_DIR = Path(__file__).resolve().parents[2] / "plugin"
+
+
+@pytest.fixture
+def build_plugin(tmp_path):
+    """Compile plugin/examples/pd_policy.c with the system C compiler: ``build_plugin(name,
+    *defines)`` → the path of ``tmp_path/name.so``."""
+    if shutil.which("cc") is None:
+        pytest.skip("needs a C compiler to build the example plugin")
+
+    def build(name: str, *defines: str) -> Path:
+        out = tmp_path / f"{name}.so"
+        subprocess.run(
+            ["cc", "-shared", "-fPIC", "-O2", "-std=c99", "-I", str(PLUGIN_DIR / "include"), *defines,
+             str(PLUGIN_DIR / "examples" / "pd_policy.c"), "-o", str(out)],
+            check=True,
+        )
+        return out
+
+    return build

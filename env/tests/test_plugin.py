@@ -16,21 +16,8 @@ from ultraspine.policies import ControllerPolicy
 ROOT = Path(__file__).resolve().parents[2]
 PLUGIN = ROOT / "plugin"
 
-pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler to build the example plugin")
-
-
-def build(tmp_path: Path, name: str, *defines: str) -> Path:
-    out = tmp_path / f"{name}.so"
-    subprocess.run(
-        ["cc", "-shared", "-fPIC", "-O2", "-std=c99", "-I", str(PLUGIN / "include"), *defines,
-         str(PLUGIN / "examples" / "pd_policy.c"), "-o", str(out)],
-        check=True,
-    )
-    return out
-
-
-def test_pd_plugin_drives_the_environment(tmp_path):
-    path = build(tmp_path, "pd_policy")
+def test_pd_plugin_drives_the_environment(build_plugin):
+    path = build_plugin("pd_policy")
     env = gym.make("ultraspine/Bend2D-v0", action_mode="metres")
     policy = ControllerPolicy(f"plugin:{path}", env)
     obs, _ = env.reset(seed=0)
@@ -47,12 +34,12 @@ def test_pd_plugin_drives_the_environment(tmp_path):
     env.close()
 
 
-def test_incompatible_plugins_are_refused_with_a_message(tmp_path):
+def test_incompatible_plugins_are_refused_with_a_message(tmp_path, build_plugin):
     env = gym.make("ultraspine/Bend2D-v0", action_mode="metres")
-    wrong_abi = build(tmp_path, "wrong_abi", "-DPD_WRONG_ABI")
+    wrong_abi = build_plugin("wrong_abi", "-DPD_WRONG_ABI")
     with pytest.raises(ultraspine.PluginError, match="ABI version 42"):
         ControllerPolicy(f"plugin:{wrong_abi}", env)
-    wrong_dims = build(tmp_path, "wrong_dims", "-DPD_WRONG_DIMS")
+    wrong_dims = build_plugin("wrong_dims", "-DPD_WRONG_DIMS")
     with pytest.raises(ultraspine.PluginError, match="7 states / 5 cables"):
         ControllerPolicy(f"plugin:{wrong_dims}", env)
     with pytest.raises(FileNotFoundError, match="no_such_plugin.so"):

@@ -1,5 +1,7 @@
-"""``ultraspine`` command line: ``train`` (stable-baselines3 on the native vector env) and
-``evaluate`` (a saved model, the feedforward baseline, and their tracking errors)."""
+"""``ultraspine`` command line: ``bench`` (policies on a bending task: metrics, trajectories,
+report and figures; see :mod:`ultraspine.bench`), ``train`` (stable-baselines3 on the native
+vector env) and ``evaluate`` (a saved model, the feedforward baseline, and their tracking
+errors)."""
 
 from __future__ import annotations
 
@@ -256,6 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--seed", type=int, default=0)
     e.add_argument("--threads", type=int, default=1)
     e.set_defaults(func=cmd_evaluate)
+    from .bench import add_parser as add_bench_parser
+
+    add_bench_parser(sub)
     return p
 
 

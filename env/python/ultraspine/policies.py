@@ -45,19 +45,41 @@ class ControllerPolicy:
 
 
 class SB3Policy:
-    """A saved SB3 model (``ppo_*.zip`` / ``sac_*.zip``) as ``act(obs)``."""
+    """A saved SB3 model (``ppo_*.zip`` / ``sac_*.zip``, with the ``vecnormalize.pkl`` beside
+    it if any) as ``act(obs)``, deterministic, in the environment's action units (normalised
+    for the shipped models)."""
 
     def __init__(self, path: str | Path):
-        from .cli import load_policy
+        import pickle
 
-        self._act = load_policy(path)
+        from stable_baselines3 import PPO, SAC
+
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no stable-baselines3 model at {path}")
+        cls = SAC if path.name.startswith("sac") else PPO
+        try:
+            self.model = cls.load(path, device="cpu")
+        except Exception as e:  # SB3 raises zipfile/KeyError/ValueError for foreign files
+            raise ValueError(f"{path} is not a stable-baselines3 {cls.__name__} model: {e}") from e
+        self._normalizer = None
+        stats = path.parent / "vecnormalize.pkl"
+        if stats.exists():
+            with open(stats, "rb") as f:
+                self._normalizer = pickle.load(f)
+            self._normalizer.training = False
         self.name = f"sb3:{path}"
+        #: Shapes the model was trained with.
+        self.observation_shape = tuple(self.model.observation_space.shape)
+        self.action_shape = tuple(self.model.action_space.shape)
 
     def reset(self, seed: int | None = None) -> None:
         pass
 
     def act(self, obs) -> np.ndarray:
-        return self._act(obs)
+        if self._normalizer is not None:
+            obs = self._normalizer.normalize_obs(obs)
+        return self.model.predict(obs, deterministic=True)[0]
 
 
 __all__ = ["ControllerPolicy", "SB3Policy", "CONTROLLERS"]

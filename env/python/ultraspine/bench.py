@@ -1,0 +1,532 @@
+"""The benchmark (product.md §5): any policy on a bending task, tracking error and compute time.
+
+Every policy runs through the controllers crate's runner (``ultraspine._core.run_episode``):
+the built-in controllers and C-ABI plugins entirely in Rust, Python policies (stable-baselines3
+models, ``py:module:attr`` objects) called back from it once per control step. The metrics are
+therefore computed in one place, whichever kind of policy is measured; this module only
+resolves policy specifications, loops over episodes and writes the results.
+
+Policy specifications (``--policy``):
+
+* ``smoothing-mpc``, ``reference-mpc``, ``feedforward``, ``zero-change``: the built-ins;
+* ``sb3:PATH.zip``: a stable-baselines3 model (with ``vecnormalize.pkl`` beside it, if any);
+* ``plugin:PATH.so``: a C-ABI policy plugin (``plugin/include/ultraspine_policy.h``);
+* ``py:module:attr``: a Python object with ``reset(seed)`` and ``act(obs)``; ``attr`` may be
+  the object, a class (instantiated without arguments) or a factory function. It sees the
+  Gymnasium observation (float32: state, reference samples ahead, previous action) and
+  answers in the environment's action units; an ``env_kwargs`` attribute (e.g.
+  ``{"action_mode": "metres", "reference_lookahead": (1,)}``) chooses them, as for
+  ``gym.make``.
+
+Episode ``e`` of a run with ``--seed S`` resets the policy with ``S + e`` and, with
+``--noise``, disturbs the plant with the §8 noise seeded ``S + e``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import json
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from . import _core
+from .envs._base import DEFAULTS
+from .policies import CONTROLLERS
+
+#: The task names (product.md §5).
+TASKS: tuple[str, ...] = tuple(_core.TASKS)
+
+#: The kinds of ``--policy`` specification.
+POLICY_FORMS = "smoothing-mpc, reference-mpc, feedforward, zero-change, sb3:PATH.zip, plugin:PATH.so, py:module:attr"
+
+#: Keys every result JSON carries (product.md §5).
+REQUIRED_KEYS = (
+    "task",
+    "policy",
+    "episodes",
+    "seed",
+    "noise",
+    "top_rms_position_error_m",
+    "top_max_position_error_m",
+    "top_final_position_error_m",
+    "top_rms_angle_error_rad",
+    "rms_position_error_m",
+    "mean_act_time_s",
+    "p95_act_time_s",
+    "solver_failures",
+    "constraint_violations",
+)
+
+#: Model parameters a run may vary (``params``).
+PARAMETERS = ("stiffness", "damping", "node_mass")
+
+
+class BenchError(ValueError):
+    """A benchmark request that cannot be run (unknown task or policy, a policy that does not
+    fit the task); the message says what is wrong and what is accepted."""
+
+
+def check_task(task: str) -> str:
+    if task not in TASKS:
+        raise BenchError(f"unknown task {task!r} (known: {', '.join(TASKS)})")
+    return task
+
+
+def slug(spec: str) -> str:
+    """A file name for a policy specification: the built-in name, or kind + file stem
+    (``sb3:env/policies/bend2d/ppo_bend2d.zip`` → ``sb3-ppo_bend2d``)."""
+    if spec in CONTROLLERS:
+        return spec
+    kind, _, rest = spec.partition(":")
+    if kind == "py":
+        stem = rest.replace(":", ".")
+    else:
+        stem = Path(rest.rstrip("/")).stem or Path(rest.rstrip("/")).name
+    return f"{kind}-" + re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
+
+
+@dataclass
+class Resolved:
+    """What ``_core.run_episode`` needs for one policy: the policy (a name or an object), its
+    observer (the BendTask of its observation and action units; Python policies only) and
+    the name it is reported under."""
+
+    spec: str
+    policy: Any
+    name: str
+    observer: Any = None
+    kind: str = "builtin"
+
+
+def _observer(task: str, vertebrae: int, env_kwargs: dict[str, Any] | None) -> Any:
+    kw = {**DEFAULTS, **(env_kwargs or {})}
+    unknown = set(kw) - set(DEFAULTS)
+    if unknown:
+        raise BenchError(f"env_kwargs has unknown keys {sorted(unknown)}")
+    if kw["action_mode"] not in ("normalized", "metres"):
+        raise BenchError(f"env_kwargs action_mode must be 'normalized' or 'metres', got {kw['action_mode']!r}")
+    return _core.BendTask(
+        task,
+        int(vertebrae),
+        False,
+        kw["action_mode"] == "normalized",
+        float(kw["action_margin"]),
+        [int(k) for k in kw["reference_lookahead"]],
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    )
+
+
+def _check_shapes(name: str, obs_shape, act_shape, observer) -> None:
+    info = observer.info()
+    lo, _ = observer.observation_bounds()
+    want_obs, want_act = (len(lo),), (info["n_cables"],)
+    if tuple(obs_shape) != want_obs or tuple(act_shape) != want_act:
+        raise BenchError(
+            f"policy {name} takes observations {tuple(obs_shape)} and gives actions {tuple(act_shape)}; "
+            f"task {info['task']} has observations {want_obs} and actions {want_act}"
+        )
+
+
+def _python_object(target: str) -> Any:
+    module_name, _, attr = target.partition(":")
+    if not module_name or not attr:
+        raise BenchError(f"py: policies are py:module:attr, got py:{target}")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as e:
+        raise BenchError(f"cannot import module {module_name!r} for py:{target}: {e}") from e
+    obj: Any = module
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise BenchError(f"module {module_name!r} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if inspect.isclass(obj) or (callable(obj) and not hasattr(obj, "act")):
+        obj = obj()
+    for method in ("reset", "act"):
+        if not callable(getattr(obj, method, None)):
+            raise BenchError(f"py:{target} gives a {type(obj).__name__} without {method}(); a policy needs reset(seed) and act(obs)")
+    return obj
+
+
+def resolve(spec: str, task: str, vertebrae: int = 3) -> Resolved:
+    """Load the policy of a ``--policy`` specification for ``task``.
+
+    Raises :class:`BenchError` for an unknown name or a policy of other dimensions,
+    ``FileNotFoundError`` for a missing model or plugin, ``ultraspine.PluginError`` for a
+    plugin of another ABI version or other dimensions."""
+    check_task(task)
+    if spec in CONTROLLERS:
+        return Resolved(spec, spec, spec)
+    kind, sep, rest = spec.partition(":")
+    if not sep or not rest:
+        raise BenchError(f"unknown policy {spec!r} (one of: {POLICY_FORMS})")
+    if kind == "plugin":
+        path = Path(rest)
+        if not path.is_file():
+            raise FileNotFoundError(f"no policy plugin at {path}")
+        # Load it once now so a wrong ABI or wrong dimensions fail before any episode runs.
+        _core.Controller(spec, task, vertebrae)
+        return Resolved(spec, spec, spec, kind="plugin")
+    if kind == "sb3":
+        from .policies import SB3Policy
+
+        policy = SB3Policy(rest)
+        observer = _observer(task, vertebrae, None)
+        _check_shapes(spec, policy.observation_shape, policy.action_shape, observer)
+        return Resolved(spec, policy, spec, observer, kind="sb3")
+    if kind == "rllib":
+        try:
+            from .rllib import RLlibPolicy
+        except ImportError as e:
+            raise BenchError(f"rllib: policies need Ray RLlib (pip install 'ultraspine[ray]'): {e}") from e
+        policy = RLlibPolicy(rest)
+        observer = _observer(task, vertebrae, getattr(policy, "env_kwargs", None))
+        return Resolved(spec, policy, spec, observer, kind="rllib")
+    if kind == "py":
+        obj = _python_object(rest)
+        observer = _observer(task, vertebrae, getattr(obj, "env_kwargs", None))
+        return Resolved(spec, obj, spec, observer, kind="py")
+    raise BenchError(f"unknown policy {spec!r} (one of: {POLICY_FORMS})")
+
+
+@dataclass
+class EpisodeResult:
+    """One episode: the runner's metrics (a dict of the controllers crate's ``Metrics``) and
+    the trajectories."""
+
+    index: int
+    metrics: dict[str, Any]
+    states: np.ndarray
+    inputs: np.ndarray
+    references: np.ndarray
+    reference_inputs: np.ndarray
+    act_times_s: np.ndarray
+    fallback: np.ndarray
+    clipped_actions: int
+    control_period_s: float
+
+
+def run_episode(
+    task: str,
+    resolved: Resolved,
+    episode: int,
+    seed: int,
+    noise: bool,
+    *,
+    vertebrae: int = 3,
+    params: dict[str, float] | None = None,
+    steps: int | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> EpisodeResult:
+    """Episode ``episode`` of a run with base seed ``seed`` (policy seed and noise seed
+    ``seed + episode``)."""
+    s = int(seed) + int(episode)
+    r = _core.run_episode(
+        task,
+        resolved.policy,
+        vertebrae=vertebrae,
+        noise_seed=s if noise else None,
+        policy_seed=s,
+        steps=steps,
+        params=params,
+        observer=resolved.observer,
+        name=resolved.name,
+        progress=progress,
+    )
+    return EpisodeResult(
+        index=int(episode),
+        metrics=json.loads(r["metrics_json"]),
+        states=r["states"],
+        inputs=r["inputs"],
+        references=r["references"],
+        reference_inputs=r["reference_inputs"],
+        act_times_s=r["act_times_s"],
+        fallback=r["fallback"],
+        clipped_actions=int(r["clipped_actions"]),
+        control_period_s=float(r["control_period_s"]),
+    )
+
+
+@dataclass
+class PolicyResult:
+    """Every episode of one policy on one task, and their summary (the JSON's keys)."""
+
+    task: str
+    spec: str
+    seed: int
+    noise: bool
+    episodes: list[EpisodeResult]
+    vertebrae: int = 3
+    params: dict[str, float] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        eps = sorted(self.episodes, key=lambda e: e.index)
+        s = json.loads(
+            _core.summarize(int(self.seed), [json.dumps(e.metrics) for e in eps], [e.act_times_s for e in eps])
+        )
+        s["policy"] = self.spec
+        s["clipped_actions"] = sum(e.clipped_actions for e in eps)
+        s["control_period_s"] = eps[0].control_period_s
+        s["vertebrae"] = self.vertebrae
+        s["params"] = dict(self.params)
+        s["per_episode"] = [e.metrics for e in eps]
+        return s
+
+
+def run_policy(
+    task: str,
+    spec: str,
+    *,
+    episodes: int = 1,
+    seed: int = 0,
+    noise: bool = False,
+    vertebrae: int = 3,
+    params: dict[str, float] | None = None,
+    steps: int | None = None,
+    resolved: Resolved | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> PolicyResult:
+    """``episodes`` episodes of one policy on one task (``progress`` gets the control steps
+    done since the last call)."""
+    if episodes < 1:
+        raise BenchError(f"episodes must be >= 1, got {episodes}")
+    resolved = resolved or resolve(spec, task, vertebrae)
+    results = []
+    for e in range(episodes):
+        last = [0]
+
+        def tick(done: int) -> None:
+            if progress is not None:
+                progress(done - last[0])
+            last[0] = done
+
+        results.append(
+            run_episode(task, resolved, e, seed, noise, vertebrae=vertebrae, params=params, steps=steps, progress=tick)
+        )
+    return PolicyResult(task, spec, seed, noise, results, vertebrae, dict(params or {}))
+
+
+def write_result(out: str | Path, result: PolicyResult, command: str | None = None) -> Path:
+    """``OUT/<task>/<slug>.json`` (summary, per-episode metrics) and ``<slug>.npz`` (the
+    trajectories: ``states`` (K, T+1, n), ``inputs`` (K, T, m), ``references`` (T+1, n),
+    ``reference_inputs`` (T, m), ``act_times_s`` (K, T), ``time_s`` (T+1,))."""
+    d = Path(out) / result.task
+    d.mkdir(parents=True, exist_ok=True)
+    name = slug(result.spec)
+    eps = sorted(result.episodes, key=lambda e: e.index)
+    t = np.arange(eps[0].states.shape[0]) * eps[0].control_period_s
+    np.savez_compressed(
+        d / f"{name}.npz",
+        states=np.stack([e.states for e in eps]),
+        inputs=np.stack([e.inputs for e in eps]),
+        references=eps[0].references,
+        reference_inputs=eps[0].reference_inputs,
+        act_times_s=np.stack([e.act_times_s for e in eps]),
+        time_s=t,
+    )
+    summary = result.summary()
+    summary["status"] = "ok"
+    summary["trajectories"] = f"{name}.npz"
+    if command:
+        summary["command"] = command
+    path = d / f"{name}.json"
+    path.write_text(json.dumps(summary, indent=2) + "\n")
+    return path
+
+
+def write_failure(out: str | Path, task: str, spec: str, seed: int, noise: bool, episodes: int, error: BaseException) -> Path:
+    """``OUT/<task>/<slug>.json`` of a policy whose run failed: the error, no metrics."""
+    d = Path(out) / task
+    d.mkdir(parents=True, exist_ok=True)
+    name = slug(spec)
+    (d / f"{name}.npz").unlink(missing_ok=True)
+    notes = "; ".join(getattr(error, "__notes__", []) or [])
+    record = {
+        "task": task,
+        "policy": spec,
+        "episodes": episodes,
+        "seed": seed,
+        "noise": noise,
+        "status": "failed",
+        "error": f"{type(error).__name__}: {error}" + (f" ({notes})" if notes else ""),
+    }
+    path = d / f"{name}.json"
+    path.write_text(json.dumps(record, indent=2) + "\n")
+    return path
+
+
+def load_results(out: str | Path) -> dict[str, list[dict[str, Any]]]:
+    """Every result JSON under ``OUT/<task>/``, by task (task order of :data:`TASKS`)."""
+    found: dict[str, list[dict[str, Any]]] = {}
+    for task in TASKS:
+        d = Path(out) / task
+        if not d.is_dir():
+            continue
+        rows = []
+        for p in sorted(d.glob("*.json")):
+            try:
+                r = json.loads(p.read_text())
+            except json.JSONDecodeError:
+                continue
+            if isinstance(r, dict) and r.get("task") == task and "policy" in r:
+                r["_path"] = p
+                rows.append(r)
+        if rows:
+            found[task] = rows
+    return found
+
+
+def main(args) -> int:
+    """``ultraspine bench`` (see :func:`add_parser`)."""
+    from .report import write_report
+
+    try:
+        task = check_task(args.task)
+        if not args.policy:
+            raise BenchError(f"give at least one --policy (one of: {POLICY_FORMS})")
+        if args.episodes < 1:
+            raise BenchError(f"--episodes must be >= 1, got {args.episodes}")
+        params = parse_params(args.param)
+        # Resolve every policy first: a typo or a wrong plugin fails before hours of MPC.
+        resolved = [resolve(spec, task, args.vertebrae) for spec in dict.fromkeys(args.policy)]
+    except (BenchError, FileNotFoundError, _core.PluginError) as e:
+        print(f"ultraspine bench: error: {e}", file=sys.stderr)
+        return 2
+    episode_steps = _core.Simulator(task, args.vertebrae).episode_steps
+    if args.steps is not None and not 1 <= args.steps <= episode_steps:
+        print(f"ultraspine bench: error: --steps must be in 1..={episode_steps}, got {args.steps}", file=sys.stderr)
+        return 2
+    steps = args.steps or episode_steps
+    total = steps * args.episodes * len(resolved)
+    command = command_line(args)
+    failed = 0
+    bar = _progress(total, args.progress)
+    try:
+        for r in resolved:
+            bar.set_description(f"{task} {slug(r.spec)}")
+            try:
+                result = run_policy(
+                    task,
+                    r.spec,
+                    episodes=args.episodes,
+                    seed=args.seed,
+                    noise=args.noise,
+                    vertebrae=args.vertebrae,
+                    params=params,
+                    steps=args.steps,
+                    resolved=r,
+                    progress=bar.update,
+                )
+            except KeyboardInterrupt:
+                raise
+            except Exception as e:  # noqa: BLE001 - recorded in the JSON and reported
+                failed += 1
+                write_failure(args.out, task, r.spec, args.seed, args.noise, args.episodes, e)
+                bar.write(f"ultraspine bench: {r.spec} failed: {e}")
+                continue
+            write_result(args.out, result, command)
+    finally:
+        bar.close()
+    report = write_report(args.out)
+    print(f"wrote {report} and {Path(args.out) / task}/")
+    return 1 if failed else 0
+
+
+def command_line(args) -> str:
+    """The ``ultraspine bench`` command that reproduces a run."""
+    words = ["ultraspine", "bench", "--task", args.task]
+    for p in dict.fromkeys(args.policy):
+        words += ["--policy", p]
+    words += ["--episodes", str(args.episodes), "--seed", str(args.seed)]
+    if args.noise:
+        words.append("--noise")
+    if args.task.startswith("bend3d") and args.vertebrae != 3:
+        words += ["--vertebrae", str(args.vertebrae)]
+    if args.steps:
+        words += ["--steps", str(args.steps)]
+    for item in args.param:
+        words += ["--param", item]
+    return " ".join(words + ["--out", str(args.out)])
+
+
+def parse_params(items: list[str] | None) -> dict[str, float]:
+    """``--param stiffness=1200`` items → a dict (names from :data:`PARAMETERS`)."""
+    out: dict[str, float] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or key not in PARAMETERS:
+            raise BenchError(f"--param takes NAME=VALUE with NAME one of {', '.join(PARAMETERS)}, got {item!r}")
+        try:
+            out[key] = float(value)
+        except ValueError:
+            raise BenchError(f"--param {key}: {value!r} is not a number") from None
+    return out
+
+
+class _NoBar:
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def set_description(self, s: str) -> None:
+        pass
+
+    def write(self, s: str) -> None:
+        print(s, file=sys.stderr)
+
+    def close(self) -> None:
+        pass
+
+
+def _progress(total: int, enabled: bool | None):
+    if enabled is False:
+        return _NoBar()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoBar()
+    # disable=None: a bar on a terminal, nothing in a log file, unless --progress forces it.
+    return tqdm(total=total, unit="step", dynamic_ncols=True, disable=None if enabled is None else False)
+
+
+def add_parser(sub) -> None:
+    """The ``bench`` subcommand of the ``ultraspine`` command line."""
+    b = sub.add_parser(
+        "bench",
+        help="run policies on a bending task: metrics JSON, trajectories, report.md and figures",
+        description=__doc__.split("\n\n")[0],
+    )
+    b.add_argument("--task", required=True, help=f"one of {', '.join(TASKS)}")
+    b.add_argument("--policy", action="append", default=[], help=f"repeatable; one of {POLICY_FORMS}")
+    b.add_argument("--episodes", type=int, default=1, help="episodes per policy (seeds S, S+1, ...)")
+    b.add_argument("--seed", type=int, default=0, help="base seed S of the policies and the noise")
+    b.add_argument("--noise", action="store_true", help="disturb the plant with the §8 noise")
+    b.add_argument("--out", default="out/bench", help="output directory")
+    b.add_argument("--vertebrae", type=int, default=3, help="moving vertebrae of the 3D tasks")
+    b.add_argument("--steps", type=int, default=None, help="run only this many control steps (smoke runs)")
+    b.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help=f"vary a model parameter ({', '.join(PARAMETERS)}); plant and controllers use it")
+    b.add_argument("--progress", action=__import__("argparse").BooleanOptionalAction, default=None,
+                   help="progress bar (default: on a terminal only)")
+    b.add_argument("--threads", type=int, default=1, help="torch threads for learned policies")
+    b.set_defaults(func=_cmd)
+
+
+def _cmd(args) -> int:
+    import os
+
+    os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
+    if any(p.startswith(("sb3:", "rllib:")) for p in args.policy):
+        import torch
+
+        torch.set_num_threads(args.threads)
+    return main(args)

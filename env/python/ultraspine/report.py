@@ -1,0 +1,258 @@
+"""``report.md`` and the PNG figures of a benchmark directory.
+
+Reads every ``OUT/<task>/<policy>.json`` (and its ``.npz`` trajectories) and writes, per task:
+
+* ``xz_paths.png``: the X-Z path of every vertebra under every policy, against the reference
+  (the papers' figure);
+* ``states_<policy>.png``: every state against its reference over time;
+* ``inputs_<policy>.png``: every rest length against the reference input;
+* ``tracking_error.png``: the top vertebra's position error over time, every policy;
+
+and ``OUT/report.md``: one table of all policies per task, a note on the task and its
+timing, and links to the figures. The figures show the first episode of each policy.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .bench import load_results, slug
+
+DPI = 100
+
+#: What each task is (the report's note).
+TASK_NOTES = {
+    "bend2d": "2D spine (one moving vertebra), physical model, default timing: a 0.5 s minimum-jerk "
+    "bend to 0.1 rad and a 0.1 s hold, one control step per millisecond.",
+    "bend3d": "3D spine, physical model, default timing: a 0.5 s minimum-jerk bend and a 0.1 s hold, "
+    "one control step per millisecond.",
+    "bend2d-paper": "2D spine, physical model, the TCST 2018 paper's timing: 399 control steps of 10 µs "
+    "(the published reference, 4 ms).",
+    "bend3d-paper": "3D spine, physical model, the ACC 2017 paper's timing: 79 control steps along the "
+    "published bend, starting at rest.",
+    "bend2d-legacy": "2D spine, the original code's model (tcst2018 variant) and the paper's timing.",
+    "bend3d-legacy": "3D spine, the original code's model (acc2017 variant: its cable law and "
+    "retraction inputs) and the paper's timing.",
+}
+
+
+def _dof(task: str) -> int:
+    return 3 if task.startswith("bend2d") else 6
+
+
+def _labels(task: str) -> list[str]:
+    pos = ["x (m)", "z (m)", "θ (rad)"] if _dof(task) == 3 else ["x (m)", "y (m)", "z (m)", "T (rad)", "G (rad)", "P (rad)"]
+    return pos + ["d" + p.split(" ")[0] + "/dt" for p in pos]
+
+
+def _xz(task: str) -> tuple[int, int]:
+    return (0, 1) if _dof(task) == 3 else (0, 2)
+
+
+def figure_size(kind: str, n_states: int = 0, n_cables: int = 0, task: str = "bend2d") -> tuple[int, int]:
+    """Pixel size (width, height) of a figure: ``xz``, ``error``, ``states``, ``inputs``."""
+    if kind == "xz":
+        return (700, 500)
+    if kind == "error":
+        return (800, 450)
+    if kind == "states":
+        cols = 2 * _dof(task)
+        rows = max(1, n_states // cols)
+        return (220 * cols, 170 * rows + 60)
+    if kind == "inputs":
+        cols = min(8, max(1, n_cables))
+        rows = math.ceil(n_cables / cols)
+        return (220 * cols, 170 * rows + 60)
+    raise ValueError(f"unknown figure kind {kind!r}")
+
+
+def _figure(plt, size: tuple[int, int], rows: int = 1, cols: int = 1):
+    fig, axes = plt.subplots(rows, cols, figsize=(size[0] / DPI, size[1] / DPI), dpi=DPI, squeeze=False)
+    return fig, axes
+
+
+def _save(fig, path: Path) -> None:
+    # No bbox_inches="tight": the file keeps the documented pixel size.
+    fig.savefig(path, dpi=DPI)
+
+
+def _load(row: dict[str, Any]) -> dict[str, np.ndarray] | None:
+    if row.get("status") != "ok":
+        return None
+    p = Path(row["_path"]).with_name(row.get("trajectories", ""))
+    if not p.is_file():
+        return None
+    with np.load(p) as z:
+        return {k: z[k] for k in z.files}
+
+
+def task_figures(out: Path, task: str, rows: list[dict[str, Any]]) -> list[str]:
+    """Write the figures of one task; their file names relative to ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    d = out / task
+    runs = [(r, _load(r)) for r in rows]
+    runs = [(r, z) for r, z in runs if z is not None]
+    if not runs:
+        return []
+    written = []
+    ref = runs[0][1]["references"]
+    t = runs[0][1]["time_s"]
+    n = ref.shape[1]
+    dof = _dof(task)
+    bodies = n // (2 * dof)
+    ix, iz = _xz(task)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+    fig, ax = _figure(plt, figure_size("xz"))
+    a = ax[0, 0]
+    for b in range(bodies):
+        o = 2 * dof * b
+        a.plot(ref[:, o + ix], ref[:, o + iz], "k--", lw=1.5, label="reference" if b == 0 else None)
+        for c, (r, z) in enumerate(runs):
+            x = z["states"][0]
+            a.plot(x[:, o + ix], x[:, o + iz], color=colors[c % len(colors)], lw=1,
+                   label=r["policy"] if b == 0 else None)
+        a.annotate(f"vertebra {b + 1}", (ref[-1, o + ix], ref[-1, o + iz]), fontsize=7,
+                   xytext=(4, 4), textcoords="offset points")
+    a.set_xlabel("X (m)")
+    a.set_ylabel("Z (m)")
+    a.set_title(f"{task}: X-Z paths of the vertebrae (first episode)")
+    a.axis("equal")
+    a.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    _save(fig, d / "xz_paths.png")
+    plt.close(fig)
+    written.append(f"{task}/xz_paths.png")
+
+    fig, ax = _figure(plt, figure_size("error"))
+    a = ax[0, 0]
+    top = 2 * dof * (bodies - 1)
+    pos = [ix, iz] if dof == 3 else [0, 1, 2]
+    for c, (r, z) in enumerate(runs):
+        x = z["states"][0]
+        err = np.sqrt(np.sum((x[:, [top + i for i in pos]] - ref[: len(x), [top + i for i in pos]]) ** 2, axis=1))
+        a.semilogy(t[1 : len(x)], np.maximum(err[1:], 1e-12), color=colors[c % len(colors)], lw=1, label=r["policy"])
+    a.set_xlabel("time (s)")
+    a.set_ylabel("top vertebra position error (m)")
+    a.set_title(f"{task}: tracking error of the top vertebra")
+    a.grid(True, which="both", alpha=0.3)
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, d / "tracking_error.png")
+    plt.close(fig)
+    written.append(f"{task}/tracking_error.png")
+
+    labels = _labels(task)
+    for c, (r, z) in enumerate(runs):
+        name = slug(r["policy"])
+        x = z["states"][0]
+        cols = 2 * dof
+        fig, ax = _figure(plt, figure_size("states", n, task=task), bodies, cols)
+        for b in range(bodies):
+            for i in range(cols):
+                a = ax[b, i]
+                k = 2 * dof * b + i
+                a.plot(t, ref[:, k], "k--", lw=1)
+                a.plot(t[: len(x)], x[:, k], color=colors[c % len(colors)], lw=1)
+                a.set_title(f"v{b + 1} {labels[i]}", fontsize=7)
+                a.tick_params(labelsize=6)
+        fig.suptitle(f"{task}, {r['policy']}: states (solid) against the reference (dashed)", fontsize=9)
+        fig.tight_layout()
+        _save(fig, d / f"states_{name}.png")
+        plt.close(fig)
+        written.append(f"{task}/states_{name}.png")
+
+        u, uref = z["inputs"][0], z["reference_inputs"]
+        m = u.shape[1]
+        size = figure_size("inputs", n_cables=m)
+        cols = min(8, m)
+        rows_ = math.ceil(m / cols)
+        fig, ax = _figure(plt, size, rows_, cols)
+        for j in range(rows_ * cols):
+            a = ax[j // cols, j % cols]
+            if j >= m:
+                a.axis("off")
+                continue
+            a.plot(t[:-1][: len(uref)], uref[:, j], "k--", lw=1)
+            a.plot(t[:-1][: len(u)], u[:, j], color=colors[c % len(colors)], lw=1)
+            a.set_title(f"cable {j + 1} rest length (m)", fontsize=7)
+            a.tick_params(labelsize=6)
+        fig.suptitle(f"{task}, {r['policy']}: inputs (solid) against the reference inputs (dashed)", fontsize=9)
+        fig.tight_layout()
+        _save(fig, d / f"inputs_{name}.png")
+        plt.close(fig)
+        written.append(f"{task}/inputs_{name}.png")
+    return written
+
+
+def _g(v: float, scale: float = 1.0) -> str:
+    return f"{v * scale:.3g}"
+
+
+def task_section(task: str, rows: list[dict[str, Any]], figures: list[str]) -> str:
+    ok = [r for r in rows if r.get("status") == "ok"]
+    lines = [f"## {task}", "", TASK_NOTES.get(task, "")]
+    if ok:
+        r0 = ok[0]
+        dt = r0["control_period_s"]
+        steps = r0["steps"]
+        bits = [f"{steps} control steps of {dt * 1e3:.3g} ms ({steps * dt:.3g} s)"]
+        bits.append("with the §8 noise" if r0["noise"] else "no noise")
+        bits.append(f"{r0['episodes']} episode(s) from seed {r0['seed']}")
+        if task.startswith("bend3d"):
+            bits.append(f"{r0.get('vertebrae', 3)} moving vertebrae")
+        if r0.get("params"):
+            bits.append("parameters " + ", ".join(f"{k} = {v:g}" for k, v in sorted(r0["params"].items())))
+        lines += ["", "Run: " + "; ".join(bits) + "."]
+    lines += [
+        "",
+        "| policy | top RMS error (cm) | top max (cm) | top final (cm) | top RMS angle (rad) "
+        "| mean act (ms) | p95 act (ms) | solver failures | constraint violations |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in sorted(rows, key=lambda r: (r.get("status") != "ok", r.get("top_rms_position_error_m", math.inf))):
+        if r.get("status") != "ok":
+            lines.append(f"| `{r['policy']}` | failed: {r.get('error', '?')} | | | | | | | |")
+            continue
+        lines.append(
+            f"| `{r['policy']}` | {_g(r['top_rms_position_error_m'], 100)} | {_g(r['top_max_position_error_m'], 100)} "
+            f"| {_g(r['top_final_position_error_m'], 100)} | {_g(r['top_rms_angle_error_rad'])} "
+            f"| {_g(r['mean_act_time_s'], 1e3)} | {_g(r['p95_act_time_s'], 1e3)} | {r['solver_failures']} "
+            f"| {r['constraint_violations']} |"
+        )
+    if figures:
+        lines += ["", "Figures: " + ", ".join(f"[{Path(f).name}]({f})" for f in figures), ""]
+        lines += [f"![{task} X-Z paths]({task}/xz_paths.png)", "", f"![{task} tracking error]({task}/tracking_error.png)"]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(out: str | Path) -> Path:
+    """Figures of every task in ``out`` and ``out/report.md``; returns the report's path."""
+    out = Path(out)
+    results = load_results(out)
+    parts = [
+        "# UltraSpine benchmark",
+        "",
+        "Tracking errors are of the top vertebra's centre against the reference, at every control "
+        "step after the start; act times are wall times of the policy's `act` call measured by the "
+        "runner (this machine; compare ratios, not absolute values). Solver failures are steps whose "
+        "QP was not solved (the controller fell back); constraint violations count rest lengths "
+        "outside [0, 0.3] m and vertebrae closer than h/2. Written by `ultraspine bench`; every "
+        "number is in the JSON beside the figures.",
+        "",
+    ]
+    for task, rows in results.items():
+        figures = task_figures(out, task, rows)
+        parts.append(task_section(task, rows, figures))
+    path = out / "report.md"
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(parts))
+    return path

@@ -1,0 +1,460 @@
+//! The benchmark's episodes as Python functions. Every kind of policy (built-in, C-ABI plugin,
+//! Python object such as a stable-baselines3 model) runs through the controllers crate's
+//! runner, so the plant, the timing of `act` and the metrics are the same code whichever face
+//! runs the policy; Python only schedules and writes files.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use ultraspine_controllers::{
+    Action, ControlError, Diagnostics, Metrics, Observation, Policy, RunError, RunOptions, compute_metrics,
+    policy_by_name, run_episode_with, summarize,
+};
+use ultraspine_core::{ModelKind, Task, TaskName};
+use ultraspine_plugin::PluginPolicy;
+
+use crate::PyBendTask;
+use crate::bend::{Setup, shared_task};
+use crate::errors::{control_to_py, plugin_to_py, to_py, value_error};
+
+/// Model parameters a benchmark may vary (the rest are the task's).
+const PARAMETERS: [&str; 3] = ["stiffness", "damping", "node_mass"];
+
+/// (task, vertebrae, parameter overrides as bit patterns): the cache key of a varied task.
+type Key = (TaskName, usize, Vec<(&'static str, u64)>);
+
+fn varied_tasks() -> &'static Mutex<HashMap<Key, Arc<Task>>> {
+    static CACHE: OnceLock<Mutex<HashMap<Key, Arc<Task>>>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The task `name` with `vertebrae` (3D) and the overrides of `params` (a dict of
+/// [`PARAMETERS`] → value), built once per process.
+pub fn bench_task(name: &str, vertebrae: usize, params: Option<&Bound<'_, PyDict>>) -> PyResult<Arc<Task>> {
+    let name: TaskName = name.parse().map_err(to_py)?;
+    let mut overrides: Vec<(&'static str, f64)> = Vec::new();
+    if let Some(d) = params {
+        for (k, v) in d.iter() {
+            let key: String = k.extract()?;
+            let Some(&field) = PARAMETERS.iter().find(|p| **p == key) else {
+                return Err(value_error(format!(
+                    "unknown model parameter `{key}` (known: {})",
+                    PARAMETERS.join(", ")
+                )));
+            };
+            let value: f64 = v
+                .extract()
+                .map_err(|_| value_error(format!("model parameter `{key}` must be a number")))?;
+            overrides.push((field, value));
+        }
+    }
+    overrides.sort_by(|a, b| a.0.cmp(b.0));
+    if overrides.is_empty() {
+        return shared_task(name, vertebrae).map_err(to_py);
+    }
+    let vertebrae = if name.model() == ModelKind::Spine2d {
+        1
+    } else {
+        vertebrae
+    };
+    let key: Key = (
+        name,
+        vertebrae,
+        overrides.iter().map(|(k, v)| (*k, v.to_bits())).collect(),
+    );
+    if let Some(t) = varied_tasks().lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return Ok(t.clone());
+    }
+    let mut p = shared_task(name, vertebrae).map_err(to_py)?.params.clone();
+    for (field, value) in &overrides {
+        match *field {
+            "stiffness" => p.stiffness = *value,
+            "damping" => p.damping = *value,
+            _ => p.node_mass = *value,
+        }
+    }
+    let task = Arc::new(Task::with_params(name, p).map_err(to_py)?);
+    varied_tasks()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(key, task.clone());
+    Ok(task)
+}
+
+/// A Python object with `reset(seed)` and `act(obs) -> action` as a [`Policy`]: it sees the
+/// Gymnasium observation of `setup` (state, reference samples ahead, previous action, as
+/// float32) and answers in the environment's action units; the action is clipped into the
+/// action box exactly as `BendTask.step` does, so a policy scores the same here as in the
+/// environment. An exception in `reset` or `act` ends the episode and is raised again,
+/// unchanged, to the caller.
+struct PythonPolicy {
+    object: Py<PyAny>,
+    name: String,
+    setup: Arc<Setup>,
+    prev_action: Vec<f64>,
+    obs: Vec<f32>,
+    rest_lengths: Vec<f64>,
+    clipped: u64,
+    error: Option<PyErr>,
+}
+
+impl PythonPolicy {
+    fn fail(&mut self, step: usize, message: String, error: Option<PyErr>) -> ControlError {
+        self.error = error;
+        ControlError::External {
+            policy: self.name.clone(),
+            step,
+            message,
+        }
+    }
+
+    fn call_act(&self, py: Python<'_>) -> PyResult<Vec<f32>> {
+        let obs = PyArray1::from_slice(py, &self.obs);
+        let out = self.object.bind(py).call_method1("act", (obs,))?;
+        let np = py.import("numpy")?;
+        let a = np
+            .call_method1("asarray", (out, "float32"))?
+            .call_method1("reshape", (-1,))?;
+        let a = a.cast_into::<PyArray1<f32>>()?;
+        Ok(a.readonly().as_array().to_vec())
+    }
+}
+
+impl Policy for PythonPolicy {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.setup.initial_action(&mut self.prev_action);
+        self.clipped = 0;
+        self.error = Python::attach(|py| self.object.bind(py).call_method1("reset", (seed,)).err());
+    }
+
+    fn act(&mut self, obs: &Observation<'_>) -> Result<Action, ControlError> {
+        let t0 = Instant::now();
+        if let Some(e) = self.error.take() {
+            let message = format!("reset raised {e}");
+            return Err(self.fail(obs.step, message, Some(e)));
+        }
+        obs.validate()?;
+        self.setup
+            .observe(obs.state, obs.step, &self.prev_action, &mut self.obs);
+        let action = match Python::attach(|py| self.call_act(py)) {
+            Ok(a) => a,
+            Err(e) => return Err(self.fail(obs.step, format!("act raised {e}"), Some(e))),
+        };
+        let m = self.setup.n_cables;
+        if action.len() != m {
+            let message = format!("act returned {} values, expected {m} (one per cable)", action.len());
+            return Err(self.fail(obs.step, message, None));
+        }
+        if let Some(j) = action.iter().position(|a| !a.is_finite()) {
+            let message = format!("act returned a non-finite action: entry {j} is {}", action[j]);
+            return Err(self.fail(obs.step, message, None));
+        }
+        let (clipped, _) = self
+            .setup
+            .apply_action(&action, &mut self.prev_action, &mut self.rest_lengths);
+        self.clipped += u64::from(clipped);
+        Ok(Action {
+            rest_lengths: self.rest_lengths.clone(),
+            diagnostics: Diagnostics::trivial(t0.elapsed().as_secs_f64()),
+        })
+    }
+}
+
+/// The policy behind a `policy` argument: a built-in name, `plugin:PATH`, or a Python object.
+enum AnyPolicy {
+    Native(Box<dyn Policy>),
+    Python(Box<PythonPolicy>),
+}
+
+impl AnyPolicy {
+    fn policy(&mut self) -> &mut dyn Policy {
+        match self {
+            Self::Native(p) => p.as_mut(),
+            Self::Python(p) => p.as_mut(),
+        }
+    }
+}
+
+fn resolve(
+    policy: &Bound<'_, PyAny>,
+    task: &Arc<Task>,
+    observer: Option<PyRef<'_, PyBendTask>>,
+    name: Option<String>,
+) -> PyResult<AnyPolicy> {
+    if let Ok(spec) = policy.cast::<PyString>() {
+        let spec = spec.to_str()?;
+        if let Some(path) = spec.strip_prefix("plugin:") {
+            let p = PluginPolicy::load(std::path::Path::new(path), task).map_err(plugin_to_py)?;
+            return Ok(AnyPolicy::Native(Box::new(p)));
+        }
+        return Ok(AnyPolicy::Native(policy_by_name(spec, task).map_err(control_to_py)?));
+    }
+    for method in ["reset", "act"] {
+        if !policy.hasattr(method)? {
+            return Err(value_error(format!(
+                "a policy object needs reset(seed) and act(obs); {} has no `{method}`",
+                policy.get_type().name()?
+            )));
+        }
+    }
+    let observer = observer.ok_or_else(|| {
+        value_error("a Python policy needs `observer`: a BendTask giving its observation and action units")
+    })?;
+    let base = observer.inner.setup();
+    if base.config.task != task.name.as_str() {
+        return Err(value_error(format!(
+            "the observer is a `{}` task, the episode runs `{}`",
+            base.config.task,
+            task.name.as_str()
+        )));
+    }
+    let setup = Arc::new(Setup::for_task(base.config.clone(), task.clone()));
+    let name = match name {
+        Some(n) => n,
+        None => policy.get_type().name()?.to_string(),
+    };
+    Ok(AnyPolicy::Python(Box::new(PythonPolicy {
+        object: policy.clone().unbind(),
+        name,
+        prev_action: vec![0.0; setup.n_cables],
+        obs: vec![0.0; setup.obs_dim],
+        rest_lengths: vec![0.0; setup.n_cables],
+        setup,
+        clipped: 0,
+        error: None,
+    })))
+}
+
+fn matrix<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let cols = rows.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    Ok(Array2::from_shape_vec((rows.len(), cols), flat)
+        .map_err(|e| value_error(e.to_string()))?
+        .into_pyarray(py))
+}
+
+/// Raise the Python exception behind a failed episode, with a note saying where it happened.
+fn episode_error(py: Python<'_>, e: RunError, stored: Option<PyErr>) -> PyErr {
+    let (err, note) = match e {
+        RunError::Policy { step, source } => {
+            let policy_name = match &source {
+                ControlError::External { policy, .. } => policy.clone(),
+                _ => String::new(),
+            };
+            match stored {
+                Some(original) => (
+                    original,
+                    format!("raised by policy `{policy_name}` at control step {step}"),
+                ),
+                None => (control_to_py(source), format!("at control step {step}")),
+            }
+        }
+        RunError::Plant { step, source } => (to_py(source), format!("the plant failed at control step {step}")),
+        RunError::Stopped { step } => (
+            stored.unwrap_or_else(|| PyKeyboardInterrupt::new_err("episode interrupted")),
+            format!("stopped after control step {step}"),
+        ),
+    };
+    // add_note exists from Python 3.11; older interpreters just get the exception as it is.
+    let _ = err.value(py).call_method1("add_note", (note,));
+    err
+}
+
+/// Run one episode of `policy` on `task` through the controllers crate's runner and return
+/// its metrics (JSON of `Metrics`) and trajectories.
+///
+/// `policy`: a built-in name (`smoothing-mpc`, `reference-mpc`, `feedforward`,
+/// `zero-change`), `"plugin:PATH"`, or an object with `reset(seed)` and `act(obs)` (then
+/// `observer`, a `BendTask` of the same task, defines its observation and action units, and
+/// `name` its reported name). `noise_seed`: the §8 noise with that seed (None: none).
+/// `params`: model parameters to vary (`stiffness`, `damping`, `node_mass`). `progress`:
+/// called with the number of control steps done every `progress_every` steps (and at the
+/// end), with the GIL, outside the timed `act`; Ctrl-C stops the episode there.
+///
+/// Returns a dict: `metrics_json`, `states` (T+1, n), `inputs` (T, m), `references` (T+1, n),
+/// `reference_inputs` (T, m), `act_times_s` (T,), `iterations` (T,), `fallback` (T,),
+/// `status` (T strings), `clipped_actions`, `control_period_s`.
+#[pyfunction]
+#[pyo3(signature = (task, policy, *, vertebrae = 3, noise_seed = None, policy_seed = 0, steps = None,
+    params = None, observer = None, name = None, progress = None, progress_every = 10))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_episode<'py>(
+    py: Python<'py>,
+    task: &str,
+    policy: &Bound<'py, PyAny>,
+    vertebrae: usize,
+    noise_seed: Option<u64>,
+    policy_seed: u64,
+    steps: Option<usize>,
+    params: Option<&Bound<'py, PyDict>>,
+    observer: Option<PyRef<'py, PyBendTask>>,
+    name: Option<String>,
+    progress: Option<Py<PyAny>>,
+    progress_every: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let task = bench_task(task, vertebrae, params)?;
+    if let Some(s) = steps
+        && (s == 0 || s > task.steps)
+    {
+        return Err(value_error(format!("steps must be in 1..={}, got {s}", task.steps)));
+    }
+    let mut any = resolve(policy, &task, observer, name)?;
+    let options = RunOptions {
+        noise_seed,
+        policy_seed,
+        steps,
+        ..Default::default()
+    };
+    let every = progress_every.max(1);
+    let total = steps.unwrap_or(task.steps);
+    let mut hook_error: Option<PyErr> = None;
+    let (result, mut any) = py.detach(|| {
+        let mut after_step = |done: usize| {
+            if !done.is_multiple_of(every) && done != total {
+                return true;
+            }
+            Python::attach(|py| {
+                let r = py.check_signals().and_then(|()| match &progress {
+                    Some(cb) => cb.bind(py).call1((done,)).map(drop),
+                    None => Ok(()),
+                });
+                match r {
+                    Ok(()) => true,
+                    Err(e) => {
+                        hook_error = Some(e);
+                        false
+                    }
+                }
+            })
+        };
+        let r = run_episode_with(&task, any.policy(), &options, &mut after_step);
+        (r, any)
+    });
+    let (stored, clipped) = match &mut any {
+        AnyPolicy::Python(p) => (p.error.take(), p.clipped),
+        AnyPolicy::Native(_) => (None, 0),
+    };
+    let episode = result.map_err(|e| episode_error(py, e, hook_error.or(stored)))?;
+    let t = episode.inputs.len();
+    let d = PyDict::new(py);
+    let metrics = serde_json::to_string(&episode.metrics).map_err(|e| value_error(e.to_string()))?;
+    d.set_item("metrics_json", metrics)?;
+    d.set_item("states", matrix(py, &episode.states)?)?;
+    d.set_item("inputs", matrix(py, &episode.inputs)?)?;
+    d.set_item("references", matrix(py, &task.reference.states[..=t])?)?;
+    let ref_inputs: Vec<Vec<f64>> = (0..t).map(|k| task.reference_input(k).to_vec()).collect();
+    d.set_item("reference_inputs", matrix(py, &ref_inputs)?)?;
+    d.set_item("act_times_s", episode.act_times_s.clone().into_pyarray(py))?;
+    let it: Vec<u32> = episode.diagnostics.iter().map(|g| g.iterations).collect();
+    d.set_item("iterations", it.into_pyarray(py))?;
+    let fb: Vec<bool> = episode.diagnostics.iter().map(|g| g.fallback).collect();
+    d.set_item("fallback", fb.into_pyarray(py))?;
+    let status: Vec<String> = episode
+        .diagnostics
+        .iter()
+        .map(|g| serde_json::to_value(g.status).map_or_else(|_| String::new(), |v| v.as_str().unwrap_or("").into()))
+        .collect();
+    d.set_item("status", status)?;
+    d.set_item("clipped_actions", clipped)?;
+    d.set_item("control_period_s", task.control_period())?;
+    Ok(d)
+}
+
+/// Summarise episodes of one policy on one task (the controllers crate's `summarize`): each
+/// episode's `metrics_json` and `act_times_s`, run with seeds `seed`, `seed + 1`, ...
+/// Returns the summary as JSON.
+#[pyfunction]
+#[pyo3(name = "summarize")]
+pub fn summarize_episodes(
+    seed: u64,
+    metrics_json: Vec<String>,
+    act_times_s: Vec<PyReadonlyArray1<'_, f64>>,
+) -> PyResult<String> {
+    if metrics_json.len() != act_times_s.len() {
+        return Err(value_error(format!(
+            "{} metrics for {} act-time arrays",
+            metrics_json.len(),
+            act_times_s.len()
+        )));
+    }
+    let metrics: Vec<Metrics> = metrics_json
+        .iter()
+        .enumerate()
+        .map(|(i, s)| serde_json::from_str(s).map_err(|e| value_error(format!("metrics of episode {i}: {e}"))))
+        .collect::<PyResult<_>>()?;
+    let times: Vec<Vec<f64>> = act_times_s.iter().map(|a| a.as_array().to_vec()).collect();
+    let pairs: Vec<(&Metrics, &[f64])> = metrics.iter().zip(&times).map(|(m, t)| (m, t.as_slice())).collect();
+    let summary = summarize(seed, &pairs).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    serde_json::to_string(&summary).map_err(|e| value_error(e.to_string()))
+}
+
+/// Metrics (JSON) of a trajectory recorded elsewhere (another simulator, an FMU, a robot
+/// log): `states` (T+1, n) from the task's initial state, `inputs` (T, m) the applied rest
+/// lengths, `act_times_s` (T,) — the controllers crate's `compute_metrics`.
+#[pyfunction]
+#[pyo3(name = "compute_metrics", signature = (task, policy, states, inputs, act_times_s, *, vertebrae = 3,
+    noise_seed = None, params = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn metrics_of_trajectory(
+    task: &str,
+    policy: &str,
+    states: PyReadonlyArray2<'_, f64>,
+    inputs: PyReadonlyArray2<'_, f64>,
+    act_times_s: PyReadonlyArray1<'_, f64>,
+    vertebrae: usize,
+    noise_seed: Option<u64>,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<String> {
+    let task = bench_task(task, vertebrae, params)?;
+    let (n, m) = (task.params.n_states(), task.params.n_cables());
+    let s = states.as_array();
+    let u = inputs.as_array();
+    let t = u.shape()[0];
+    if s.shape() != [t + 1, n] || u.shape()[1] != m || act_times_s.len()? != t {
+        return Err(value_error(format!(
+            "expected states ({}, {n}), inputs ({t}, {m}) and act_times_s ({t},); got {:?}, {:?}, ({},)",
+            t + 1,
+            s.shape(),
+            u.shape(),
+            act_times_s.len()?
+        )));
+    }
+    if t == 0 || t > task.steps {
+        return Err(value_error(format!(
+            "the trajectory must have 1..={} steps, got {t}",
+            task.steps
+        )));
+    }
+    let states: Vec<Vec<f64>> = s.rows().into_iter().map(|r| r.to_vec()).collect();
+    let inputs: Vec<Vec<f64>> = u.rows().into_iter().map(|r| r.to_vec()).collect();
+    if let Some((i, _)) = states
+        .iter()
+        .flatten()
+        .chain(inputs.iter().flatten())
+        .enumerate()
+        .find(|(_, v)| !v.is_finite())
+    {
+        return Err(value_error(format!(
+            "the trajectory has a non-finite value (flat index {i})"
+        )));
+    }
+    let times = act_times_s.as_array().to_vec();
+    let diagnostics: Vec<Diagnostics> = times.iter().map(|&a| Diagnostics::trivial(a)).collect();
+    let options = RunOptions {
+        noise_seed,
+        steps: Some(t),
+        ..Default::default()
+    };
+    let m = compute_metrics(&task, policy, &options, &states, &inputs, &diagnostics, &times);
+    serde_json::to_string(&m).map_err(|e| value_error(e.to_string()))
+}

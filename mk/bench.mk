@@ -1,0 +1,27 @@
+# The benchmark (`ultraspine bench`, env/python/ultraspine/bench.py): every built-in policy,
+# the shipped learned policies and the example C plugin on the bending tasks. Included by the
+# root Makefile; `make demo` runs `bench-demo`.
+#
+# bench-demo     out/report.md, out/<task>/<policy>.json|.npz and the figures, for bend2d,
+#                bend3d, bend2d-paper and bend3d-paper (about 4 minutes on 2 cores)
+# plugin-example the example PD controller plugin, built with the system C compiler
+
+.PHONY: bench-demo plugin-example
+
+PD_PLUGIN := $(OUT)/plugins/pd_policy.so
+BUILTIN_POLICIES := --policy smoothing-mpc --policy reference-mpc --policy feedforward --policy zero-change \
+	--policy plugin:$(PD_PLUGIN)
+BENCH := OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine bench
+
+plugin-example: $(PD_PLUGIN)
+$(PD_PLUGIN): plugin/examples/pd_policy.c plugin/include/ultraspine_policy.h
+	mkdir -p $(dir $@)
+	cc -shared -fPIC -O2 -std=c99 -I plugin/include plugin/examples/pd_policy.c -o $@
+
+bench-demo: env-develop $(PD_PLUGIN)
+	$(BENCH) --task bend2d $(BUILTIN_POLICIES) --policy sb3:env/policies/bend2d/ppo_bend2d.zip --out $(OUT)
+	$(BENCH) --task bend3d $(BUILTIN_POLICIES) --policy sb3:env/policies/bend3d/ppo_bend3d.zip --out $(OUT)
+	$(BENCH) --task bend2d-paper $(BUILTIN_POLICIES) --out $(OUT)
+	$(BENCH) --task bend3d-paper $(BUILTIN_POLICIES) --out $(OUT)
+
+EXTRA_DEMOS += bench-demo
