@@ -17,6 +17,29 @@ pub enum ControlError {
         /// The given length.
         got: usize,
     },
+    /// A matrix has the wrong shape (an affine model given to
+    /// [`crate::ReferenceMpc::act_with_model`]).
+    #[error("{what} has shape {}x{}, expected {}x{}", got.0, got.1, expected.0, expected.1)]
+    Shape {
+        /// Which matrix.
+        what: &'static str,
+        /// The expected (rows, columns).
+        expected: (usize, usize),
+        /// The given (rows, columns).
+        got: (usize, usize),
+    },
+    /// An entry of an affine model given from outside is NaN or infinite.
+    #[error("affine model {what}[{row}, {col}] is not finite: {value}")]
+    NonFiniteModel {
+        /// Which part: `A`, `B` or `c` (column 0).
+        what: &'static str,
+        /// Row.
+        row: usize,
+        /// Column.
+        col: usize,
+        /// The value.
+        value: f64,
+    },
     /// An observation entry is NaN or infinite.
     #[error("observation {what}[{index}] is not finite: {value}")]
     NonFinite {

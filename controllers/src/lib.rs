@@ -10,7 +10,9 @@
 //! * [`SmoothingMpc`] (`smoothing-mpc`, seed §II.B) and [`ReferenceMpc`] (`reference-mpc`,
 //!   seed §II.C): sparse QPs on clarabel, built once and updated in place every step,
 //!   linearised with the core's exact discrete Jacobian over one control period at
-//!   (x_t, u_{t−1}). Their module docs give the formulations.
+//!   (x_t, u_{t−1}). Their module docs give the formulations. The reference MPC also takes
+//!   its prediction model from outside ([`ReferenceMpc::act_with_model`] with an
+//!   [`AffineModel`], e.g. from an FMU's directional derivatives), through the same QP code.
 //! * Baselines [`Feedforward`] (the inverse-statics reference input, open loop) and
 //!   [`ZeroChange`] (hold the initial rest lengths).
 //! * [`run_episode`]: the closed-loop runner and the one place [`Metrics`] are computed.
@@ -29,6 +31,7 @@ mod smoothing_mpc;
 
 pub use baselines::{Feedforward, ZeroChange};
 pub use error::ControlError;
+pub use mpc::AffineModel;
 pub use policy::{Action, Diagnostics, Observation, Policy, SolveStatus};
 pub use qp::{QpProblem, SolverOptions};
 pub use reference_mpc::{ReferenceMpc, ReferenceMpcConfig};

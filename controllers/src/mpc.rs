@@ -1,7 +1,8 @@
 //! What both MPC policies share: the variable layout of the sparse horizon, the exact
 //! linearisation, the affine dynamics rows, the input box, and the plan/fallback memory.
 
-use ultraspine_core::{ModelKind, SpineModel, Task};
+use nalgebra::DMatrix;
+use ultraspine_core::{Linearization, ModelKind, SpineModel, Task};
 
 use crate::error::ControlError;
 use crate::policy::check_task_shape;
@@ -40,11 +41,91 @@ impl Layout {
     }
 }
 
-/// The linearisation x⁺ ≈ A x + B u + c of one control period at (x_t, u_{t−1}).
-pub(crate) struct AffineModel {
-    pub a: nalgebra::DMatrix<f64>,
-    pub b: nalgebra::DMatrix<f64>,
+/// The affine model x⁺ ≈ A x + B u + c of one control period, the prediction model of the
+/// MPCs (built by them from the core's exact discrete Jacobian at (x_t, u_{t−1}), or given
+/// from outside, e.g. from an FMU's directional derivatives, to
+/// [`crate::ReferenceMpc::act_with_model`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AffineModel {
+    /// ∂x⁺/∂x, n_states × n_states.
+    pub a: DMatrix<f64>,
+    /// ∂x⁺/∂u, n_states × n_cables.
+    pub b: DMatrix<f64>,
+    /// The offset, n_states.
     pub c: Vec<f64>,
+}
+
+impl AffineModel {
+    /// The model of a linearisation at (x̄, ū) given as the map's value x̄⁺ = F(x̄, ū) and its
+    /// Jacobians A = ∂F/∂x, B = ∂F/∂u: c = x̄⁺ − A x̄ − B ū, in the same arithmetic (the same
+    /// code) as the MPCs' own linearisation, so equal inputs give a bit-identical model.
+    /// Every shape is checked (typed [`ControlError::Shape`] / [`ControlError::Dimension`],
+    /// never a panic); values are checked by [`AffineModel::check`].
+    pub fn from_linearization(lin: Linearization, x: &[f64], u: &[f64]) -> Result<Self, ControlError> {
+        let (ns, nu) = (x.len(), u.len());
+        check_len("value", ns, lin.value.len())?;
+        check_shape("A", &lin.a, ns, ns)?;
+        check_shape("B", &lin.b, ns, nu)?;
+        let c = lin.offset(x, u);
+        Ok(Self { a: lin.a, b: lin.b, c })
+    }
+
+    /// Check the shapes against `n_states` × `n_cables` and that every entry is finite.
+    pub fn check(&self, n_states: usize, n_cables: usize) -> Result<(), ControlError> {
+        check_shape("A", &self.a, n_states, n_states)?;
+        check_shape("B", &self.b, n_states, n_cables)?;
+        check_len("c", n_states, self.c.len())?;
+        let bad = first_non_finite(&self.a)
+            .map(|(i, j, v)| ("A", i, j, v))
+            .or_else(|| first_non_finite(&self.b).map(|(i, j, v)| ("B", i, j, v)))
+            .or_else(|| {
+                self.c
+                    .iter()
+                    .position(|v| !v.is_finite())
+                    .map(|i| ("c", i, 0, self.c[i]))
+            });
+        if let Some((what, row, col, value)) = bad {
+            return Err(ControlError::NonFiniteModel { what, row, col, value });
+        }
+        Ok(())
+    }
+
+    /// Whether every entry is finite.
+    pub(crate) fn is_finite(&self) -> bool {
+        self.a
+            .iter()
+            .chain(self.b.iter())
+            .chain(self.c.iter())
+            .all(|v| v.is_finite())
+    }
+}
+
+/// The first NaN or infinite entry in reading (row-major) order.
+fn first_non_finite(m: &DMatrix<f64>) -> Option<(usize, usize, f64)> {
+    (0..m.nrows())
+        .flat_map(|i| (0..m.ncols()).map(move |j| (i, j)))
+        .map(|(i, j)| (i, j, m[(i, j)]))
+        .find(|e| !e.2.is_finite())
+}
+
+fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), ControlError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(ControlError::Dimension { what, expected, got })
+    }
+}
+
+fn check_shape(what: &'static str, m: &DMatrix<f64>, rows: usize, cols: usize) -> Result<(), ControlError> {
+    if m.shape() == (rows, cols) {
+        Ok(())
+    } else {
+        Err(ControlError::Shape {
+            what,
+            expected: (rows, cols),
+            got: m.shape(),
+        })
+    }
 }
 
 /// Indices into a state vector for the positions, angles and bending angle of a vertebra.

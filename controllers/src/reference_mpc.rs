@@ -408,13 +408,56 @@ impl Policy for ReferenceMpc {
             self.core.restart(obs.task);
         }
         let m = self.core.linearize(obs.state);
-        let model_ok = m.a.iter().chain(m.b.iter()).chain(m.c.iter()).all(|v| v.is_finite());
+        self.solve_with(obs, &m, t0)
+    }
+}
+
+impl ReferenceMpc {
+    /// The input ū at which [`Policy::act`] linearises for `obs` (the point is
+    /// (x_t, ū) with x_t = `obs.state`): the task's initial rest lengths at step 0, otherwise
+    /// the rest lengths this policy returned last (which the plant is still holding). An
+    /// outside model for [`ReferenceMpc::act_with_model`] is meant to be taken there.
+    pub fn linearization_input<'a>(&'a self, obs: &Observation<'a>) -> &'a [f64] {
+        if obs.step == 0 {
+            &obs.task.initial_rest_lengths
+        } else {
+            &self.core.u_prev
+        }
+    }
+
+    /// [`Policy::act`] with the prediction model given by the caller instead of the core's
+    /// exact linearisation, e.g. one taken from an FMU's directional derivatives: the same QP
+    /// update, solve, fallback and plan memory, so `act_with_model(obs, m)` with `m` the model
+    /// `act` would build ([`AffineModel::from_linearization`] of the core's discrete Jacobian
+    /// over one control period at (x_t, [`ReferenceMpc::linearization_input`])) returns the
+    /// same action bit for bit.
+    ///
+    /// Errors (the policy is then unchanged): the observation's as for `act`, a model of the
+    /// wrong shape ([`ControlError::Shape`], [`ControlError::Dimension`]) or with a NaN or
+    /// infinite entry ([`ControlError::NonFiniteModel`]). A QP that is not solved falls back
+    /// as in `act`.
+    pub fn act_with_model(&mut self, obs: &Observation<'_>, model: &AffineModel) -> Result<Action, ControlError> {
+        let t0 = Instant::now();
+        self.core.check_task(obs.task)?;
+        obs.validate()?;
+        model.check(self.core.layout.ns, self.core.layout.nu)?;
+        if obs.step == 0 {
+            self.core.restart(obs.task);
+        }
+        self.solve_with(obs, model, t0)
+    }
+
+    /// One step on the model `m` (checked observation; restarted at step 0): update and solve
+    /// the QP, accept its plan or fall back (also when `m` is not finite). Both `act` and
+    /// `act_with_model` end here.
+    fn solve_with(&mut self, obs: &Observation<'_>, m: &AffineModel, t0: Instant) -> Result<Action, ControlError> {
+        let model_ok = m.is_finite();
         let (info, solved) = if model_ok {
             assemble(
                 &self.config,
                 &self.core,
                 &mut self.asm,
-                &m,
+                m,
                 obs.state,
                 obs.task,
                 obs.step,
@@ -423,7 +466,7 @@ impl Policy for ReferenceMpc {
             let info = self.qp.solve();
             let ok = info.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
             if ok {
-                self.expand(&m, obs.state);
+                self.expand(m, obs.state);
             }
             (Some(info), ok)
         } else {
