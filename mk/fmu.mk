@@ -5,7 +5,8 @@
 # fmu-xml     regenerate modelDescription/ from the variable table (then commit it)
 # test-fmu    the Rust FMU tests (in-process C API, XML vs table) and the pytest suite that
 #             drives the packaged FMUs through fmpy (validate, simulate, state, derivatives,
-#             error cases in subprocesses, exported symbols, glibc floor)
+#             error cases in subprocesses, exported symbols, glibc floor, the reference MPC
+#             driving the 2D FMU through its FMI interface vs the native closed loop)
 # bench-fmu   steps/s through fmpy vs the core called directly, reset and set-state costs
 
 .PHONY: fmu fmu-xml test-fmu test-fmu-rust test-fmu-python bench-fmu
@@ -19,7 +20,8 @@ fmu-xml:
 test-fmu-rust:
 	$(CARGO) test -p ultraspine-fmu
 
-test-fmu-python: fmu venv
+# env-develop: test_mpc_through_fmu.py drives the FMU with the `ultraspine` extension's MPC.
+test-fmu-python: fmu venv env-develop
 	$(PY) -m pytest -q fmu/tests/python
 
 test-fmu: test-fmu-rust test-fmu-python
