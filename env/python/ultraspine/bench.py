@@ -243,9 +243,13 @@ def run_episode(
         name=resolved.name,
         progress=progress,
     )
+    metrics = json.loads(r["metrics_json"])
+    # The name the run is reported under (a plugin names itself after the path it was loaded
+    # from, which a Ray worker may have made absolute).
+    metrics["policy"] = resolved.name
     return EpisodeResult(
         index=int(episode),
-        metrics=json.loads(r["metrics_json"]),
+        metrics=metrics,
         states=r["states"],
         inputs=r["inputs"],
         references=r["references"],
@@ -391,6 +395,8 @@ def main(args) -> int:
     from .report import write_report
 
     try:
+        if args.task is None:
+            raise BenchError(f"give --task (one of {', '.join(TASKS)}) or --sweep FILE")
         task = check_task(args.task)
         if not args.policy:
             raise BenchError(f"give at least one --policy (one of: {POLICY_FORMS})")
@@ -505,7 +511,7 @@ def add_parser(sub) -> None:
         help="run policies on a bending task: metrics JSON, trajectories, report.md and figures",
         description=__doc__.split("\n\n")[0],
     )
-    b.add_argument("--task", required=True, help=f"one of {', '.join(TASKS)}")
+    b.add_argument("--task", default=None, help=f"one of {', '.join(TASKS)}")
     b.add_argument("--policy", action="append", default=[], help=f"repeatable; one of {POLICY_FORMS}")
     b.add_argument("--episodes", type=int, default=1, help="episodes per policy (seeds S, S+1, ...)")
     b.add_argument("--seed", type=int, default=0, help="base seed S of the policies and the noise")
@@ -518,11 +524,23 @@ def add_parser(sub) -> None:
     b.add_argument("--progress", action=__import__("argparse").BooleanOptionalAction, default=None,
                    help="progress bar (default: on a terminal only)")
     b.add_argument("--threads", type=int, default=1, help="torch threads for learned policies")
+    b.add_argument("--sweep", default=None, metavar="FILE.toml",
+                   help="run the grid of a sweep file instead of --task/--policy (see ultraspine.sweep)")
+    b.add_argument("--ray", nargs="?", const="local-default", default=None, metavar="ADDRESS",
+                   help="every episode a Ray task: no ADDRESS starts or joins a local instance, `auto` "
+                        "joins a running cluster, host:port or ray://host:port a given one")
+    b.add_argument("--resume", action=__import__("argparse").BooleanOptionalAction, default=True,
+                   help="sweeps and --ray runs: skip episodes whose results exist in --out (default)")
     b.set_defaults(func=_cmd)
 
 
 def _cmd(args) -> int:
     import os
+
+    if args.sweep or args.ray is not None:
+        from .sweep import main as sweep_main
+
+        return sweep_main(args)
 
     os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
     if any(p.startswith(("sb3:", "rllib:")) for p in args.policy):
