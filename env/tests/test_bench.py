@@ -213,6 +213,13 @@ POLICIES_MODULE = textwrap.dedent(
         def act(self, obs):
             return np.full(4, np.nan)
 
+    class Interrupts:
+        def reset(self, seed):
+            pass
+
+        def act(self, obs):
+            raise KeyboardInterrupt
+
     def make_hold():
         return Hold()
 
@@ -325,3 +332,13 @@ def test_compute_metrics_of_a_recorded_trajectory_equals_the_run(tmp_path):
             assert a[key] == b[key], key
     with pytest.raises(ValueError, match="expected states"):
         _core.compute_metrics("bend3d", "feedforward", r["states"][:-1], r["inputs"], r["act_times_s"])
+
+
+def test_ctrl_c_stops_the_run_and_keeps_the_finished_policies(tmp_path, policies_module):
+    out = tmp_path / "out"
+    code = bench(out, "--task", "bend2d", "--policy", "feedforward", "--policy", f"py:{policies_module}:Interrupts",
+                 "--policy", "zero-change", "--steps", "20")
+    assert code == 130
+    check_result(load(out, "bend2d", "feedforward"), "bend2d", "feedforward", 20)
+    assert not (out / "bend2d" / "zero-change.json").exists()
+    assert "`feedforward`" in (out / "report.md").read_text()

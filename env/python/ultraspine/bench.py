@@ -416,6 +416,7 @@ def main(args) -> int:
     total = steps * args.episodes * len(resolved)
     command = command_line(args)
     failed = 0
+    interrupted = False
     bar = _progress(total, args.progress)
     try:
         for r in resolved:
@@ -434,7 +435,9 @@ def main(args) -> int:
                     progress=bar.update,
                 )
             except KeyboardInterrupt:
-                raise
+                bar.write(f"ultraspine bench: interrupted during {r.spec}; the finished policies are kept")
+                interrupted = True
+                break
             except Exception as e:  # noqa: BLE001 - recorded in the JSON and reported
                 failed += 1
                 write_failure(args.out, task, r.spec, args.seed, args.noise, args.episodes, e)
@@ -445,6 +448,8 @@ def main(args) -> int:
         bar.close()
     report = write_report(args.out)
     print(f"wrote {report} and {Path(args.out) / task}/")
+    if interrupted:
+        return 130
     return 1 if failed else 0
 
 

@@ -1,0 +1,417 @@
+"""Benchmark sweeps: a grid of (task, policy, seed, noise, model parameters) episodes, run in this
+process or as Ray tasks, gathered into the benchmark's own files.
+
+A sweep file (TOML) lists the grid::
+
+    tasks = ["bend2d", "bend3d"]
+    policies = ["reference-mpc", "feedforward", "sb3:env/policies/bend2d/ppo_bend2d.zip"]
+    episodes = 3          # seeds seed, seed + 1, seed + 2 (as ``--episodes``/``--seed``)
+    seed = 0
+    noise = [false, true]
+    steps = 600           # optional: shorter episodes
+    vertebrae = [3]       # 3D tasks: moving vertebrae to try
+    [[params]]            # model parameter sets (none: the task's own); each a table of
+    stiffness = 2000.0    # stiffness / damping / node_mass
+    [[params]]
+    stiffness = 4000.0
+
+Every episode is one unit of work (a Ray task with ``--ray``): it resolves its policy, runs
+through the controllers crate's runner (:func:`ultraspine.bench.run_episode`), and the driver
+stores the result as ``DIR/[variant/]<task>/episodes/<policy>/<episode>.npz`` as soon as it
+arrives. When every episode is in, each (variant, task, policy) is summarised exactly as
+``ultraspine bench`` does (``DIR/[variant/]<task>/<policy>.json``, ``.npz``, figures,
+``report.md``). A variant is one (noise, parameter set, vertebrae) combination; with a single
+variant the files sit directly in ``DIR``, as a plain ``ultraspine bench`` run's would.
+
+Resuming: episodes whose files exist are skipped (``--no-resume`` reruns them). A Ray worker
+that dies is replaced and its task retried (``max_retries``); an episode that raises is
+recorded as failed, and its policy's JSON says so.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+from .bench import (
+    PARAMETERS,
+    BenchError,
+    EpisodeResult,
+    PolicyResult,
+    check_task,
+    resolve,
+    run_episode,
+    slug,
+    write_failure,
+    write_result,
+)
+
+#: Keys of a sweep file.
+SWEEP_KEYS = ("tasks", "policies", "episodes", "seed", "noise", "steps", "vertebrae", "params")
+
+#: Retries of an episode whose Ray worker died.
+MAX_RETRIES = 3
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One (noise, parameter set, vertebrae) combination of a sweep."""
+
+    noise: bool
+    params: tuple[tuple[str, float], ...] = ()
+    vertebrae: int = 3
+
+    @property
+    def name(self) -> str:
+        words = ["noise" if self.noise else "no-noise"]
+        words += [f"{k}-{v:g}" for k, v in self.params]
+        if self.vertebrae != 3:
+            words.append(f"vertebrae-{self.vertebrae}")
+        return "_".join(words)
+
+
+@dataclass(frozen=True)
+class EpisodeKey:
+    """One episode of a sweep."""
+
+    task: str
+    policy: str
+    variant: Variant
+    episode: int
+
+
+@dataclass
+class Sweep:
+    """The grid of a sweep (see the module docstring)."""
+
+    tasks: list[str]
+    policies: list[str]
+    episodes: int = 1
+    seed: int = 0
+    noise: list[bool] = field(default_factory=lambda: [False])
+    steps: int | None = None
+    vertebrae: list[int] = field(default_factory=lambda: [3])
+    params: list[dict[str, float]] = field(default_factory=lambda: [{}])
+
+    def validate(self) -> "Sweep":
+        if not self.tasks or not self.policies:
+            raise BenchError("a sweep needs at least one task and one policy")
+        for t in self.tasks:
+            check_task(t)
+        if self.episodes < 1:
+            raise BenchError(f"episodes must be >= 1, got {self.episodes}")
+        if self.steps is not None and self.steps < 1:
+            raise BenchError(f"steps must be >= 1, got {self.steps}")
+        if not self.noise or any(not isinstance(n, bool) for n in self.noise):
+            raise BenchError(f"noise must be a list of true/false, got {self.noise!r}")
+        if not self.vertebrae or any(not isinstance(n, int) or n < 1 for n in self.vertebrae):
+            raise BenchError(f"vertebrae must be a list of integers >= 1, got {self.vertebrae!r}")
+        for p in self.params:
+            for k, v in p.items():
+                if k not in PARAMETERS:
+                    raise BenchError(f"unknown model parameter {k!r} in params (known: {', '.join(PARAMETERS)})")
+                if not isinstance(v, (int, float)) or isinstance(v, bool):
+                    raise BenchError(f"params {k} must be a number, got {v!r}")
+        return self
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Sweep":
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"no sweep file at {path}")
+        try:
+            data = tomllib.loads(path.read_text())
+        except tomllib.TOMLDecodeError as e:
+            raise BenchError(f"{path}: not valid TOML: {e}") from e
+        unknown = set(data) - set(SWEEP_KEYS)
+        if unknown:
+            raise BenchError(f"{path}: unknown keys {sorted(unknown)} (known: {', '.join(SWEEP_KEYS)})")
+        kw: dict[str, Any] = {}
+        for key in SWEEP_KEYS:
+            if key not in data:
+                continue
+            v = data[key]
+            if key in ("tasks", "policies", "noise", "vertebrae", "params") and not isinstance(v, list):
+                v = [v]
+            if key in ("tasks", "policies") and any(not isinstance(x, str) for x in v):
+                raise BenchError(f"{path}: {key} must be a list of strings, got {v!r}")
+            if key in ("episodes", "seed", "steps") and (not isinstance(v, int) or isinstance(v, bool)):
+                raise BenchError(f"{path}: {key} must be an integer, got {v!r}")
+            if key == "params" and any(not isinstance(x, dict) for x in v):
+                raise BenchError(f"{path}: params must be tables ([[params]]), got {v!r}")
+            kw[key] = v
+        for key in ("tasks", "policies"):
+            if key not in kw:
+                raise BenchError(f"{path}: missing `{key}`")
+        return cls(**kw).validate()
+
+    def variants(self) -> list[Variant]:
+        out = []
+        for noise, params, n in itertools.product(self.noise, self.params or [{}], self.vertebrae):
+            out.append(Variant(bool(noise), tuple(sorted((k, float(v)) for k, v in params.items())), int(n)))
+        return list(dict.fromkeys(out))
+
+    def keys(self) -> list[EpisodeKey]:
+        keys = []
+        for v in self.variants():
+            for task in self.tasks:
+                if task.startswith("bend2d") and v.vertebrae != 3:
+                    continue  # the 2D spine has one moving vertebra: its variants are the n = 3 ones
+                for policy in dict.fromkeys(self.policies):
+                    keys += [EpisodeKey(task, policy, v, e) for e in range(self.episodes)]
+        return keys
+
+    def task_dir(self, out: Path, variant: Variant) -> Path:
+        """Where a variant's files go: ``out`` itself when the sweep has one variant."""
+        return out if len(self.variants()) == 1 else out / variant.name
+
+
+def absolute_policy(spec: str) -> str:
+    """File policies with absolute paths (Ray workers may run in another directory)."""
+    kind, sep, rest = spec.partition(":")
+    if sep and kind in ("sb3", "plugin", "rllib"):
+        return f"{kind}:{Path(rest).expanduser().resolve()}"
+    return spec
+
+
+def episode_path(out: Path, sweep: Sweep, key: EpisodeKey) -> Path:
+    return sweep.task_dir(out, key.variant) / key.task / "episodes" / slug(key.policy) / f"{key.episode:04d}.npz"
+
+
+def run_one(key: EpisodeKey, seed: int, steps: int | None) -> EpisodeResult | str:
+    """One episode (the body of a Ray task): its result, or the error text if it failed."""
+    spec = absolute_policy(key.policy)
+    try:
+        resolved = resolve(spec, key.task, key.variant.vertebrae)
+        resolved.name = key.policy
+        resolved.spec = key.policy
+        return run_episode(
+            key.task,
+            resolved,
+            key.episode,
+            seed,
+            key.variant.noise,
+            vertebrae=key.variant.vertebrae,
+            params=dict(key.variant.params) or None,
+            steps=steps,
+        )
+    except Exception as e:  # noqa: BLE001 - a failed episode is data for the report
+        notes = "; ".join(getattr(e, "__notes__", []) or [])
+        return f"{type(e).__name__}: {e}" + (f" ({notes})" if notes else "")
+
+
+def save_episode(path: Path, result: EpisodeResult | str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".partial.npz")
+    if isinstance(result, str):
+        np.savez_compressed(tmp, error=np.array(result))
+    else:
+        np.savez_compressed(
+            tmp,
+            index=np.array(result.index),
+            metrics_json=np.array(json.dumps(result.metrics)),
+            states=result.states,
+            inputs=result.inputs,
+            references=result.references,
+            reference_inputs=result.reference_inputs,
+            act_times_s=result.act_times_s,
+            fallback=result.fallback,
+            clipped_actions=np.array(result.clipped_actions),
+            control_period_s=np.array(result.control_period_s),
+        )
+    # Atomic: a result file exists whole or not at all, so a resumed sweep never reads half
+    # of one.
+    os.replace(tmp, path)
+
+
+def load_episode(path: Path) -> EpisodeResult | str:
+    with np.load(path) as z:
+        if "error" in z.files:
+            return str(z["error"])
+        return EpisodeResult(
+            index=int(z["index"]),
+            metrics=json.loads(str(z["metrics_json"])),
+            states=z["states"],
+            inputs=z["inputs"],
+            references=z["references"],
+            reference_inputs=z["reference_inputs"],
+            act_times_s=z["act_times_s"],
+            fallback=z["fallback"],
+            clipped_actions=int(z["clipped_actions"]),
+            control_period_s=float(z["control_period_s"]),
+        )
+
+
+def _bar(total: int, enabled: bool | None, initial: int = 0):
+    from .bench import _NoBar
+
+    if enabled is False:
+        return _NoBar()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, initial=initial, unit="episode", dynamic_ncols=True, disable=None if enabled is None else False)
+
+
+def _run_local(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar) -> None:
+    for key in todo:
+        bar.set_description(f"{key.task} {slug(key.policy)}")
+        save_episode(episode_path(out, sweep, key), run_one(key, sweep.seed, sweep.steps))
+        bar.update(1)
+
+
+def _run_ray(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar, address: str | None) -> None:
+    from .rllib import connect, require_ray
+
+    ray = require_ray()
+    if not ray.is_initialized():
+        # A Ray instance started from here inherits this environment: put this directory and
+        # PYTHONPATH on its workers' search path so `py:module:attr` policies import there as
+        # they do here. (On a cluster, ship them with a runtime_env working_dir instead.)
+        paths = [os.getcwd(), *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))]
+        os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(paths))
+    started = connect(address)
+    try:
+        remote = ray.remote(max_retries=MAX_RETRIES, retry_exceptions=False)(run_one)
+        pending = {remote.remote(key, sweep.seed, sweep.steps): key for key in todo}
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                key = pending.pop(ref)
+                try:
+                    result = ray.get(ref)
+                except Exception as e:  # noqa: BLE001 - the worker died more than MAX_RETRIES times
+                    result = f"{type(e).__name__}: {e}"
+                save_episode(episode_path(out, sweep, key), result)
+                bar.set_description(f"{key.task} {slug(key.policy)}")
+                bar.update(1)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def run_sweep(
+    sweep: Sweep,
+    out: str | Path,
+    *,
+    ray: bool = False,
+    address: str | None = None,
+    resume: bool = True,
+    progress: bool | None = None,
+    command: str | None = None,
+) -> dict[str, Any]:
+    """Run the sweep's missing episodes (all with ``resume=False``), locally or on Ray, then
+    write every policy's JSON and the reports. Returns counts: ``episodes``, ``ran``,
+    ``skipped``, ``failed_policies`` and ``wall_time_s`` of the episodes."""
+    out = Path(out)
+    keys = sweep.keys()
+    if not keys:
+        raise BenchError("the sweep has no episodes (2D tasks only run with vertebrae = 3)")
+    # Resolve every policy on every task once up front: typos and wrong plugins fail now.
+    for task, policy, v in {(k.task, k.policy, k.variant.vertebrae) for k in keys}:
+        resolve(absolute_policy(policy), task, v)
+    todo = [k for k in keys if not (resume and episode_path(out, sweep, k).is_file())]
+    bar = _bar(len(keys), progress, initial=len(keys) - len(todo))
+    t0 = time.perf_counter()
+    try:
+        if ray:
+            _run_ray(todo, sweep, out, bar, address)
+        else:
+            _run_local(todo, sweep, out, bar)
+    finally:
+        bar.close()
+    wall = time.perf_counter() - t0
+    failed = gather(sweep, out, keys, command)
+    return {"episodes": len(keys), "ran": len(todo), "skipped": len(keys) - len(todo), "failed_policies": failed,
+            "wall_time_s": wall}
+
+
+def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | None = None) -> int:
+    """Summarise the stored episodes into each policy's JSON and write the reports; returns
+    the number of (variant, task, policy) runs with a failed episode."""
+    from .report import write_report
+
+    groups: dict[tuple[Variant, str, str], list[EpisodeKey]] = {}
+    for k in keys:
+        groups.setdefault((k.variant, k.task, k.policy), []).append(k)
+    failed = 0
+    for (variant, task, policy), ks in groups.items():
+        d = sweep.task_dir(out, variant)
+        results = [load_episode(episode_path(out, sweep, k)) for k in ks]
+        errors = [r for r in results if isinstance(r, str)]
+        if errors:
+            failed += 1
+            write_failure(d, task, policy, sweep.seed, variant.noise, sweep.episodes, RuntimeError(errors[0]))
+            continue
+        result = PolicyResult(task, policy, sweep.seed, variant.noise, results, variant.vertebrae, dict(variant.params))
+        write_result(d, result, command)
+    variants = sweep.variants()
+    for v in variants:
+        write_report(sweep.task_dir(out, v))
+    if len(variants) > 1:
+        lines = ["# UltraSpine benchmark sweep", "", "| variant | noise | parameters | vertebrae | report |", "|---|---|---|---|---|"]
+        for v in variants:
+            params = ", ".join(f"{k} = {x:g}" for k, x in v.params) or "task's own"
+            lines.append(f"| {v.name} | {'on' if v.noise else 'off'} | {params} | {v.vertebrae} | [{v.name}/report.md]({v.name}/report.md) |")
+        (out / "report.md").write_text("\n".join(lines) + "\n")
+    return failed
+
+
+def main(args) -> int:
+    """``ultraspine bench --sweep FILE`` / ``ultraspine bench ... --ray``."""
+    from .rllib import RayConnectionError, RayUnavailableError
+
+    from . import _core
+
+    try:
+        if args.sweep:
+            if args.task or args.policy:
+                raise BenchError("give either --sweep FILE or --task/--policy, not both")
+            sweep = Sweep.from_toml(args.sweep)
+            command = f"ultraspine bench --sweep {args.sweep} --out {args.out}"
+        else:
+            if not args.task:
+                raise BenchError("give --task (or --sweep FILE)")
+            if not args.policy:
+                raise BenchError("give at least one --policy")
+            from .bench import command_line, parse_params
+
+            params = parse_params(args.param)
+            sweep = Sweep(
+                tasks=[args.task],
+                policies=list(args.policy),
+                episodes=args.episodes,
+                seed=args.seed,
+                noise=[bool(args.noise)],
+                steps=args.steps,
+                vertebrae=[args.vertebrae],
+                params=[params],
+            ).validate()
+            command = command_line(args)
+        summary = run_sweep(
+            sweep,
+            args.out,
+            ray=args.ray is not None,
+            address=None if args.ray in (None, "local-default") else args.ray,
+            resume=args.resume,
+            progress=args.progress,
+            command=command,
+        )
+    except (BenchError, FileNotFoundError, _core.PluginError, RayUnavailableError, RayConnectionError) as e:
+        print(f"ultraspine bench: error: {e}", file=sys.stderr)
+        return 2
+    print(
+        f"{summary['episodes']} episodes ({summary['ran']} run, {summary['skipped']} already done) in "
+        f"{summary['wall_time_s']:.1f} s; wrote {Path(args.out) / 'report.md'}"
+    )
+    return 1 if summary["failed_policies"] else 0
