@@ -114,6 +114,10 @@ def _plot_curve(monitor_csv: Path, png: Path, title: str) -> None:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    if args.backend == "rllib":
+        from .rllib import cmd_train_rllib
+
+        return cmd_train_rllib(args)
     _threads(args.threads)
     import gymnasium as gym
     from stable_baselines3 import PPO, SAC
@@ -234,11 +238,17 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ultraspine", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
-    t = sub.add_parser("train", help="train a stable-baselines3 agent on a bending task")
+    t = sub.add_parser("train", help="train a stable-baselines3 (default) or RLlib agent on a bending task")
+    t.add_argument("--backend", choices=["sb3", "rllib"], default="sb3",
+                   help="sb3: stable-baselines3 in this process; rllib: PPO on Ray RLlib (pip install ultraspine[ray])")
     t.add_argument("--algo", choices=["ppo", "sac"], default="ppo")
     t.add_argument("--task", choices=sorted(TASK_IDS), default="bend2d")
     t.add_argument("--timesteps", type=int, default=1_000_000)
-    t.add_argument("--n-envs", type=int, default=0, help="native sub-environments (default: 8 for PPO, 1 for SAC)")
+    t.add_argument("--n-envs", type=int, default=0,
+                   help="native sub-environments (default: 8 for PPO, 1 for SAC; rllib: per env runner, default 4)")
+    t.add_argument("--env-runners", type=int, default=2, help="rllib: Ray env runners (sampling actors)")
+    t.add_argument("--ray-address", default=None,
+                   help="rllib: Ray cluster (host:port, ray://host:port, auto, local; default: RAY_ADDRESS or local)")
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--out", default="out/train")
     t.add_argument("--threads", type=int, default=1, help="torch threads (1 on a 2-core machine)")
