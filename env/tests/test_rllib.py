@@ -276,3 +276,30 @@ def test_env_made_in_a_worker_matches_local(local_ray, env_id):
     local = [obs.tobytes()] + [env.step(a)[0].tobytes() for a in actions]
     remote = ray.get([_fresh_rollout.remote(env_id, 9, actions, noise=True) for _ in range(2)])
     assert remote == [local, local]
+
+
+def test_checkpoint_is_benchmarked(trained, tmp_path):
+    """`ultraspine bench --policy rllib:DIR`: the checkpoint runs through the benchmark's loop,
+    visiting the states it visits in the Gymnasium environment, bit for bit."""
+    from ultraspine.bench import REQUIRED_KEYS, slug
+
+    spec = f"rllib:{trained}"
+    assert main(["bench", "--task", "bend2d", "--policy", spec, "--policy", "feedforward", "--steps", "100",
+                 "--out", str(tmp_path), "--no-progress"]) == 0
+    r = json.loads((tmp_path / "bend2d" / f"{slug(spec)}.json").read_text())
+    assert r["status"] == "ok" and r["policy"] == spec and r["steps"] == 100
+    for key in REQUIRED_KEYS:
+        assert key in r
+    assert np.isfinite(r["top_rms_position_error_m"]) and np.isfinite(r["mean_act_time_s"])
+    states = np.load(tmp_path / "bend2d" / r["trajectories"])["states"][0]
+    env = gym.make("ultraspine/Bend2D-v0")
+    policy = RLlibPolicy(trained)
+    obs, _ = env.reset(seed=0)
+    visited = [env.unwrapped.state]
+    for _ in range(100):
+        obs, *_ = env.step(policy.act(obs))
+        visited.append(env.unwrapped.state)
+    np.testing.assert_array_equal(np.array(visited), states)
+    assert f"`{spec}`" in (tmp_path / "report.md").read_text()
+    # A checkpoint of the 2D task does not fit the 3D one.
+    assert main(["bench", "--task", "bend3d", "--policy", spec, "--out", str(tmp_path), "--no-progress"]) == 2

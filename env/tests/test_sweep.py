@@ -72,7 +72,9 @@ def ray_instance(tmp_path_factory):
     old = os.environ.get("PYTHONPATH")
     os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(mod), old]))
     sys.path.insert(0, str(mod))
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    # A small object store: CI containers may have a small /dev/shm.
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, object_store_memory=256 * 1024**2)
     yield marker
     ray.shutdown()
     sys.path.remove(str(mod))

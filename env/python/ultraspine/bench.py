@@ -10,6 +10,7 @@ Policy specifications (``--policy``):
 
 * ``smoothing-mpc``, ``reference-mpc``, ``feedforward``, ``zero-change``: the built-ins;
 * ``sb3:PATH.zip``: a stable-baselines3 model (with ``vecnormalize.pkl`` beside it, if any);
+* ``rllib:PATH``: an RLlib checkpoint of ``ultraspine train --backend rllib`` (needs Ray);
 * ``plugin:PATH.so``: a C-ABI policy plugin (``plugin/include/ultraspine_policy.h``);
 * ``py:module:attr``: a Python object with ``reset(seed)`` and ``act(obs)``; ``attr`` may be
   the object, a class (instantiated without arguments) or a factory function. It sees the
@@ -43,7 +44,9 @@ from .policies import CONTROLLERS
 TASKS: tuple[str, ...] = tuple(_core.TASKS)
 
 #: The kinds of ``--policy`` specification.
-POLICY_FORMS = "smoothing-mpc, reference-mpc, feedforward, zero-change, sb3:PATH.zip, plugin:PATH.so, py:module:attr"
+POLICY_FORMS = (
+    "smoothing-mpc, reference-mpc, feedforward, zero-change, sb3:PATH.zip, rllib:PATH, plugin:PATH.so, py:module:attr"
+)
 
 #: Keys every result JSON carries (product.md §5).
 REQUIRED_KEYS = (
@@ -190,7 +193,8 @@ def resolve(spec: str, task: str, vertebrae: int = 3) -> Resolved:
         except ImportError as e:
             raise BenchError(f"rllib: policies need Ray RLlib (pip install 'ultraspine[ray]'): {e}") from e
         policy = RLlibPolicy(rest)
-        observer = _observer(task, vertebrae, getattr(policy, "env_kwargs", None))
+        observer = _observer(task, vertebrae, None)
+        _check_shapes(spec, policy.observation_space.shape, policy.action_space.shape, observer)
         return Resolved(spec, policy, spec, observer, kind="rllib")
     if kind == "py":
         obj = _python_object(rest)
@@ -405,7 +409,7 @@ def main(args) -> int:
         params = parse_params(args.param)
         # Resolve every policy first: a typo or a wrong plugin fails before hours of MPC.
         resolved = [resolve(spec, task, args.vertebrae) for spec in dict.fromkeys(args.policy)]
-    except (BenchError, FileNotFoundError, _core.PluginError) as e:
+    except (BenchError, FileNotFoundError, ImportError, _core.PluginError) as e:
         print(f"ultraspine bench: error: {e}", file=sys.stderr)
         return 2
     episode_steps = _core.Simulator(task, args.vertebrae).episode_steps
