@@ -2,11 +2,17 @@
 //! model and on the 3D model with three vertebrae.
 //!
 //! `cargo bench -p ultraspine-controllers --bench mpc`
+//!
+//! `baseline/matmul_36x36` (a nalgebra dense product, the same as in the core's bench) runs in
+//! the same process, so results can be read as ratios on a shared, noisy machine. The
+//! reference MPC is also measured with its settings before the speed work of issue 3
+//! (`-before`: clarabel's iterative refinement on, slack price 1e3), in the same run.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::DMatrix;
 use ultraspine_controllers::{
     Observation, Policy, ReferenceMpc, ReferenceMpcConfig, SmoothingMpc, SmoothingMpcConfig, SolverOptions,
 };
@@ -35,28 +41,41 @@ fn bench_policy(c: &mut Criterion, id: &str, task: &Task, mut policy: Box<dyn Po
     group.finish();
 }
 
+fn baseline(c: &mut Criterion) {
+    let a = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i * 7 + j) % 13) as f64 * 0.1);
+    let b = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i + 3 * j) % 11) as f64 * 0.1);
+    c.bench_function("baseline/matmul_36x36", |bch| {
+        bch.iter(|| black_box(&a) * black_box(&b))
+    });
+}
+
 fn benches(c: &mut Criterion) {
     let t2 = Task::new(TaskName::Bend2dPaper, 1).unwrap();
     let t3 = Task::new(TaskName::Bend3dPaper, 3).unwrap();
-    // Reference MPC variants, measured in the same run: the sparse form (the first
-    // implementation, the baseline), the condensed form (the default), and the condensed form
-    // with clarabel's iterative refinement off and tolerances 1e-6.
-    let fast = SolverOptions {
-        tolerance: 1e-6,
-        iterative_refinement: false,
+    // The settings before the speed work: refinement on, slack price 1e3.
+    let before = SolverOptions {
+        iterative_refinement: true,
         ..ReferenceMpcConfig::default().solver
     };
     for (dim, task, slow) in [("2d", &t2, false), ("3d-n3", &t3, true)] {
-        for (variant, condensed, solver) in [
-            ("sparse", false, ReferenceMpcConfig::default().solver),
-            ("condensed", true, ReferenceMpcConfig::default().solver),
-            ("condensed-fast-solver", true, fast),
+        for (variant, cfg) in [
+            ("condensed", ReferenceMpcConfig::default()),
+            (
+                "condensed-before",
+                ReferenceMpcConfig {
+                    solver: before,
+                    slack_penalty: 1e3,
+                    ..ReferenceMpcConfig::default()
+                },
+            ),
+            (
+                "sparse",
+                ReferenceMpcConfig {
+                    condensed: false,
+                    ..ReferenceMpcConfig::default()
+                },
+            ),
         ] {
-            let cfg = ReferenceMpcConfig {
-                condensed,
-                solver,
-                ..ReferenceMpcConfig::default()
-            };
             bench_policy(
                 c,
                 &format!("reference-mpc/{dim}/{variant}"),
@@ -66,40 +85,30 @@ fn benches(c: &mut Criterion) {
             );
         }
     }
-    bench_policy(
-        c,
-        "smoothing-mpc/2d",
-        &t2,
-        Box::new(SmoothingMpc::new(&t2, SmoothingMpcConfig::default()).unwrap()),
-        false,
-    );
-    bench_policy(
-        c,
-        "smoothing-mpc/3d-n3",
-        &t3,
-        Box::new(SmoothingMpc::new(&t3, SmoothingMpcConfig::default()).unwrap()),
-        true,
-    );
-    bench_policy(
-        c,
-        "smoothing-mpc/3d-n3-fast-solver",
-        &t3,
-        Box::new(
-            SmoothingMpc::new(
-                &t3,
-                SmoothingMpcConfig {
-                    solver: ultraspine_controllers::SolverOptions {
-                        tolerance: 1e-6,
-                        iterative_refinement: false,
-                        ..SolverOptions::default()
-                    },
-                    ..SmoothingMpcConfig::default()
-                },
-            )
-            .unwrap(),
-        ),
-        true,
-    );
+    // Faster smoothing settings that were measured but not adopted (they move the closed loop
+    // beyond solver tolerance, see `SmoothingMpcConfig::slack_penalty`).
+    let smoothing_before = SmoothingMpcConfig {
+        solver: SolverOptions {
+            iterative_refinement: false,
+            ..SmoothingMpcConfig::default().solver
+        },
+        slack_penalty: 10.0,
+        ..SmoothingMpcConfig::default()
+    };
+    for (dim, task, slow) in [("2d", &t2, false), ("3d-n3", &t3, true)] {
+        for (variant, cfg) in [
+            ("", SmoothingMpcConfig::default()),
+            ("-slack10-norefine", smoothing_before),
+        ] {
+            bench_policy(
+                c,
+                &format!("smoothing-mpc/{dim}{variant}"),
+                task,
+                Box::new(SmoothingMpc::new(task, cfg).unwrap()),
+                slow,
+            );
+        }
+    }
     // The linearisation alone (exact AD Jacobian of one control period), for the breakdown.
     let mut group = c.benchmark_group("linearisation");
     for (id, task) in [("2d", &t2), ("3d-n3", &t3)] {
@@ -112,5 +121,5 @@ fn benches(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(mpc, benches);
+criterion_group!(mpc, baseline, benches);
 criterion_main!(mpc);

@@ -33,7 +33,7 @@ pub use baselines::{Feedforward, ZeroChange};
 pub use error::ControlError;
 pub use mpc::AffineModel;
 pub use policy::{Action, Diagnostics, Observation, Policy, SolveStatus};
-pub use qp::{QpProblem, SolverOptions};
+pub use qp::{QpProblem, QpStats, SolverOptions};
 pub use reference_mpc::{ReferenceMpc, ReferenceMpcConfig};
 pub use runner::{
     ConstraintLimits, Episode, Metrics, RunError, RunOptions, Summary, SummaryError, compute_metrics, run_episode,

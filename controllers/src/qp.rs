@@ -357,4 +357,35 @@ impl QpSolver {
     pub fn n_rows(&self) -> usize {
         self.b.len()
     }
+
+    /// Size of the factorised KKT system.
+    pub fn stats(&self) -> QpStats {
+        let li = &self.solver.info.linsolver;
+        QpStats {
+            n_vars: self.q.len(),
+            n_rows: self.b.len(),
+            nnz_p: self.p_vals.len(),
+            nnz_a: self.a_vals.len(),
+            nnz_kkt: li.nnzA,
+            nnz_l: li.nnzL,
+        }
+    }
+}
+
+/// Size of a policy's QP and of the KKT system clarabel factorises every interior-point
+/// iteration (`nnz_kkt`: its upper triangle; `nnz_l`: the LDLᵀ factor after AMD ordering).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct QpStats {
+    /// Variables.
+    pub n_vars: usize,
+    /// Constraint rows (equalities and inequalities).
+    pub n_rows: usize,
+    /// Stored entries of P (upper triangle).
+    pub nnz_p: usize,
+    /// Stored entries of A.
+    pub nnz_a: usize,
+    /// Entries of the KKT matrix (upper triangle).
+    pub nnz_kkt: usize,
+    /// Entries of its LDLᵀ factor L.
+    pub nnz_l: usize,
 }

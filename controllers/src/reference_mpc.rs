@@ -64,7 +64,11 @@ pub struct ReferenceMpcConfig {
     pub u_max: f64,
     /// Smallest height of a vertebra's centre above the one below, m. Default h/2 = 0.075.
     pub min_height: f64,
-    /// Price of the collision slack per metre of violation (before `cost_scale`). Default 1e3.
+    /// Price of the collision slack per metre of violation (before `cost_scale`). Default 10,
+    /// still about 1e3 times the constraint's multipliers, so the penalty stays exact; the
+    /// earlier 1e3 put a 1e7 linear cost on the slacks, which made clarabel's starting point
+    /// far off and cost two to three interior-point iterations (9.4 → 7.0 on `bend2d`, same
+    /// closed loop to 5e-10 m; on `bend3d-paper` to 5e-6 m).
     pub slack_penalty: f64,
     /// Factor on the whole objective. Default 1e4 (errors in cm are O(1)).
     pub cost_scale: f64,
@@ -73,10 +77,11 @@ pub struct ReferenceMpcConfig {
     /// form; for N = 4 it is the smaller problem (2D: 20 variables and 40 rows instead of 44
     /// and 64) and faster, see the bench. Default true.
     pub condensed: bool,
-    /// Solver options. Default: [`SolverOptions::default`] with a 1 s time limit. (Tolerance
-    /// 1e-6 without iterative refinement gives the same tracking to 1e-3 cm on `bend2d` and
-    /// `bend2d-paper` and is faster, see the bench, but the solutions of an updated and a fresh
-    /// solver then differ by up to 5e-5 instead of < 1e-6.)
+    /// Solver options. Default: [`SolverOptions::default`] with a 1 s time limit and
+    /// clarabel's iterative refinement off: it cost a third of the 2D step (a residual
+    /// product and extra triangular solves per KKT solve) and changed the closed loop by
+    /// < 2e-8 m on `bend2d`, `bend2d-paper`, `bend3d` and `bend3d-paper`. (Tolerance 1e-6
+    /// saves one more iteration but moves `bend3d-paper` by 2e-3 m, so the default stays 1e-8.)
     pub solver: SolverOptions,
 }
 
@@ -91,11 +96,12 @@ impl Default for ReferenceMpcConfig {
             u_min: 5e-3,
             u_max: 0.3,
             min_height: HALF_HEIGHT,
-            slack_penalty: 1e3,
+            slack_penalty: 10.0,
             cost_scale: 1e4,
             condensed: true,
             solver: SolverOptions {
                 time_limit_s: 1.0,
+                iterative_refinement: false,
                 ..SolverOptions::default()
             },
         }
@@ -227,6 +233,11 @@ impl ReferenceMpc {
     /// (variables, constraint rows) of the QP.
     pub fn size(&self) -> (usize, usize) {
         (self.qp.n_vars(), self.qp.n_rows())
+    }
+
+    /// Sizes of the QP and of the KKT system clarabel factorises.
+    pub fn qp_stats(&self) -> crate::QpStats {
+        self.qp.stats()
     }
 
     /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`).

@@ -110,7 +110,9 @@ pub struct SmoothingMpcConfig {
     /// noise seeds 1, 2: T = 1 N 0.25 / 1.32 / 2.18 cm; T = 20 N 0.37 / 0.42 / 0.51 cm).
     pub taut_min_tension: Option<f64>,
     /// Price of the state-constraint slacks per m or rad of violation (before `cost_scale`).
-    /// Default 1e3.
+    /// Default 1e3. (10 is still an exact penalty and saves 2-3 of the ~17 interior-point
+    /// iterations, but the closed loop amplifies the ~1e-7 change of each solution: `bend3d`
+    /// top RMS 0.036 → 0.010 cm, `bend3d-paper` 0.372 → 0.363 cm; so the default is kept.)
     pub slack_penalty: f64,
     /// Factor on the whole (normalised) objective. Default 1e4.
     pub cost_scale: f64,
@@ -129,7 +131,9 @@ pub struct SmoothingMpcConfig {
     /// 2 passes 0.40 / 0.51 cm against 0.37 / 0.42 cm, at twice the time: re-linearising at the
     /// new inputs, where cables are slacker, loses their gradients.
     pub sqp_iterations: usize,
-    /// Solver options. Default: [`SolverOptions::default`] (5 s time limit).
+    /// Solver options. Default: [`SolverOptions::default`] (5 s time limit). Iterative
+    /// refinement stays on: off saves 15 % of a 3D step's instructions, but the solution then
+    /// differs from the refined one by 5e-5 (test `updated_equals_fresh`), beyond tolerance.
     pub solver: SolverOptions,
 }
 
@@ -243,6 +247,11 @@ impl SmoothingMpc {
     /// (variables, constraint rows) of the QP.
     pub fn size(&self) -> (usize, usize) {
         (self.qp.n_vars(), self.qp.n_rows())
+    }
+
+    /// Sizes of the QP and of the KKT system clarabel factorises.
+    pub fn qp_stats(&self) -> crate::QpStats {
+        self.qp.stats()
     }
 
     /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`).
