@@ -3,11 +3,9 @@
 //! runner, so the plant, the timing of `act` and the metrics are the same code whichever face
 //! runs the policy; Python only schedules and writes files.
 
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Arc;
 use std::time::Instant;
 
-use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
@@ -16,75 +14,35 @@ use ultraspine_controllers::{
     Action, ControlError, Diagnostics, Metrics, Observation, Policy, RunError, RunOptions, compute_metrics,
     policy_by_name, run_episode_with, summarize,
 };
-use ultraspine_core::{ModelKind, Task, TaskName};
+use ultraspine_core::{Task, TaskName};
 use ultraspine_plugin::PluginPolicy;
 
-use crate::PyBendTask;
-use crate::bend::{Setup, shared_task};
+use crate::bend::{Parameter, Setup, shared_task_with};
 use crate::errors::{control_to_py, plugin_to_py, to_py, value_error};
-
-/// Model parameters a benchmark may vary (the rest are the task's).
-const PARAMETERS: [&str; 3] = ["stiffness", "damping", "node_mass"];
-
-/// (task, vertebrae, parameter overrides as bit patterns): the cache key of a varied task.
-type Key = (TaskName, usize, Vec<(&'static str, u64)>);
-
-fn varied_tasks() -> &'static Mutex<HashMap<Key, Arc<Task>>> {
-    static CACHE: OnceLock<Mutex<HashMap<Key, Arc<Task>>>> = OnceLock::new();
-    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
-}
+use crate::{PyBendTask, rows};
 
 /// The task `name` with `vertebrae` (3D) and the overrides of `params` (a dict of
-/// [`PARAMETERS`] → value), built once per process.
+/// parameter name → value, see [`Parameter`]), built once per process.
 pub fn bench_task(name: &str, vertebrae: usize, params: Option<&Bound<'_, PyDict>>) -> PyResult<Arc<Task>> {
     let name: TaskName = name.parse().map_err(to_py)?;
-    let mut overrides: Vec<(&'static str, f64)> = Vec::new();
+    let mut overrides = Vec::new();
     if let Some(d) = params {
         for (k, v) in d.iter() {
             let key: String = k.extract()?;
-            let Some(&field) = PARAMETERS.iter().find(|p| **p == key) else {
+            let Some(&(parameter, _)) = Parameter::ALL.iter().find(|(_, n)| *n == key) else {
+                let known: Vec<&str> = Parameter::ALL.iter().map(|(_, n)| *n).collect();
                 return Err(value_error(format!(
                     "unknown model parameter `{key}` (known: {})",
-                    PARAMETERS.join(", ")
+                    known.join(", ")
                 )));
             };
             let value: f64 = v
                 .extract()
                 .map_err(|_| value_error(format!("model parameter `{key}` must be a number")))?;
-            overrides.push((field, value));
+            overrides.push((parameter, value));
         }
     }
-    overrides.sort_by(|a, b| a.0.cmp(b.0));
-    if overrides.is_empty() {
-        return shared_task(name, vertebrae).map_err(to_py);
-    }
-    let vertebrae = if name.model() == ModelKind::Spine2d {
-        1
-    } else {
-        vertebrae
-    };
-    let key: Key = (
-        name,
-        vertebrae,
-        overrides.iter().map(|(k, v)| (*k, v.to_bits())).collect(),
-    );
-    if let Some(t) = varied_tasks().lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
-        return Ok(t.clone());
-    }
-    let mut p = shared_task(name, vertebrae).map_err(to_py)?.params.clone();
-    for (field, value) in &overrides {
-        match *field {
-            "stiffness" => p.stiffness = *value,
-            "damping" => p.damping = *value,
-            _ => p.node_mass = *value,
-        }
-    }
-    let task = Arc::new(Task::with_params(name, p).map_err(to_py)?);
-    varied_tasks()
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .insert(key, task.clone());
-    Ok(task)
+    shared_task_with(name, vertebrae, &overrides).map_err(to_py)
 }
 
 /// A Python object with `reset(seed)` and `act(obs) -> action` as a [`Policy`]: it sees the
@@ -235,14 +193,6 @@ fn resolve(
     })))
 }
 
-fn matrix<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let cols = rows.first().map_or(0, Vec::len);
-    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    Ok(Array2::from_shape_vec((rows.len(), cols), flat)
-        .map_err(|e| value_error(e.to_string()))?
-        .into_pyarray(py))
-}
-
 /// Raise the Python exception behind a failed episode, with a note saying where it happened.
 fn episode_error(py: Python<'_>, e: RunError, stored: Option<PyErr>) -> PyErr {
     let (err, note) = match e {
@@ -349,11 +299,11 @@ pub fn run_episode<'py>(
     let d = PyDict::new(py);
     let metrics = serde_json::to_string(&episode.metrics).map_err(|e| value_error(e.to_string()))?;
     d.set_item("metrics_json", metrics)?;
-    d.set_item("states", matrix(py, &episode.states)?)?;
-    d.set_item("inputs", matrix(py, &episode.inputs)?)?;
-    d.set_item("references", matrix(py, &task.reference.states[..=t])?)?;
+    d.set_item("states", rows(py, &episode.states)?)?;
+    d.set_item("inputs", rows(py, &episode.inputs)?)?;
+    d.set_item("references", rows(py, &task.reference.states[..=t])?)?;
     let ref_inputs: Vec<Vec<f64>> = (0..t).map(|k| task.reference_input(k).to_vec()).collect();
-    d.set_item("reference_inputs", matrix(py, &ref_inputs)?)?;
+    d.set_item("reference_inputs", rows(py, &ref_inputs)?)?;
     d.set_item("act_times_s", episode.act_times_s.clone().into_pyarray(py))?;
     let it: Vec<u32> = episode.diagnostics.iter().map(|g| g.iterations).collect();
     d.set_item("iterations", it.into_pyarray(py))?;

@@ -106,8 +106,29 @@ pub struct Setup {
     limits: Vec<f64>,
 }
 
-/// Tasks by (name, moving vertebrae).
-type TaskCache = Mutex<HashMap<(TaskName, usize), Arc<Task>>>;
+/// Model parameters a task may be varied in (see [`shared_task_with`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Parameter {
+    /// Cable stiffness, N/m.
+    Stiffness,
+    /// Cable damping, N·s/m.
+    Damping,
+    /// Mass of every node, kg.
+    NodeMass,
+}
+
+impl Parameter {
+    /// Every parameter, with its name.
+    pub const ALL: [(Self, &'static str); 3] = [
+        (Self::Stiffness, "stiffness"),
+        (Self::Damping, "damping"),
+        (Self::NodeMass, "node_mass"),
+    ];
+}
+
+/// Tasks by (name, moving vertebrae, parameter overrides as bit patterns, sorted).
+type TaskKey = (TaskName, usize, Vec<(Parameter, u64)>);
+type TaskCache = Mutex<HashMap<TaskKey, Arc<Task>>>;
 
 fn task_cache() -> &'static TaskCache {
     static CACHE: OnceLock<TaskCache> = OnceLock::new();
@@ -117,23 +138,41 @@ fn task_cache() -> &'static TaskCache {
 /// The task of a name, built once per process (the inverse statics along the reference is
 /// the expensive part) and shared.
 pub fn shared_task(name: TaskName, vertebrae: usize) -> Result<Arc<Task>, SpineError> {
+    shared_task_with(name, vertebrae, &[])
+}
+
+/// [`shared_task`] on a robot with some parameters changed (plant, reference inputs and the
+/// controllers' model all use them), built once per process per distinct set of values.
+pub fn shared_task_with(
+    name: TaskName,
+    vertebrae: usize,
+    overrides: &[(Parameter, f64)],
+) -> Result<Arc<Task>, SpineError> {
     let vertebrae = if name.model() == ModelKind::Spine2d {
         1
     } else {
         vertebrae
     };
-    let key = (name, vertebrae);
+    let mut bits: Vec<(Parameter, u64)> = overrides.iter().map(|(p, v)| (*p, v.to_bits())).collect();
+    bits.sort_unstable();
+    bits.dedup_by_key(|(p, _)| *p);
+    let key = (name, vertebrae, bits);
     if let Some(t) = task_cache().lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
         return Ok(t.clone());
     }
-    let mut task = Task::new(name, vertebrae)?;
-    // One control step per reference sample: the environments step at the reference's
-    // spacing. (The core's `bend2d` task pairs a 1 ms reference with a 10 ms control period;
-    // the substep count is derived here from the reference spacing instead.)
-    let substeps = (task.reference.dt / task.params.internal_step).round();
-    if substeps >= 1.0 && substeps <= f64::from(u32::MAX) {
-        task.params.control_substeps = substeps as u32;
-    }
+    let task = if overrides.is_empty() {
+        Task::new(name, vertebrae)?
+    } else {
+        let mut p = shared_task(name, vertebrae)?.params.clone();
+        for (parameter, value) in overrides {
+            match parameter {
+                Parameter::Stiffness => p.stiffness = *value,
+                Parameter::Damping => p.damping = *value,
+                Parameter::NodeMass => p.node_mass = *value,
+            }
+        }
+        Task::with_params(name, p)?
+    };
     let task = Arc::new(task);
     task_cache()
         .lock()

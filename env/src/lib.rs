@@ -952,5 +952,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PluginError", py.get_type::<errors::PluginError>())?;
     m.add("TENSION_SCALE", render::TENSION_SCALE)?;
     m.add("TASKS", TaskName::ALL.iter().map(|t| t.as_str()).collect::<Vec<_>>())?;
+    m.add(
+        "PARAMETERS",
+        bend::Parameter::ALL.iter().map(|(_, n)| *n).collect::<Vec<_>>(),
+    )?;
     Ok(())
 }

@@ -37,7 +37,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _core
-from .envs._base import DEFAULTS
+from .envs._base import DEFAULTS, core_arguments
 from .policies import CONTROLLERS
 
 #: The task names (product.md §5).
@@ -67,7 +67,7 @@ REQUIRED_KEYS = (
 )
 
 #: Model parameters a run may vary (``params``).
-PARAMETERS = ("stiffness", "damping", "node_mass")
+PARAMETERS: tuple[str, ...] = tuple(_core.PARAMETERS)
 
 
 class BenchError(ValueError):
@@ -108,25 +108,19 @@ class Resolved:
 
 
 def _observer(task: str, vertebrae: int, env_kwargs: dict[str, Any] | None) -> Any:
+    """The BendTask whose observation and action units a Python policy uses: the one
+    ``gym.make`` would build with ``env_kwargs``, on ``task``."""
     kw = {**DEFAULTS, **(env_kwargs or {})}
     unknown = set(kw) - set(DEFAULTS)
     if unknown:
         raise BenchError(f"env_kwargs has unknown keys {sorted(unknown)}")
-    if kw["action_mode"] not in ("normalized", "metres"):
-        raise BenchError(f"env_kwargs action_mode must be 'normalized' or 'metres', got {kw['action_mode']!r}")
-    return _core.BendTask(
-        task,
-        int(vertebrae),
-        False,
-        kw["action_mode"] == "normalized",
-        float(kw["action_margin"]),
-        [int(k) for k in kw["reference_lookahead"]],
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    )
+    # Timing, variant and noise are the episode's; the rest is validated as the environments do.
+    kw.update(timing="default", variant="physical", noise=False)
+    try:
+        args = core_arguments(task[4:6], vertebrae, kw)
+    except ValueError as e:
+        raise BenchError(f"env_kwargs: {e}") from e
+    return _core.BendTask(task, *args[1:])
 
 
 def _check_shapes(name: str, obs_shape, act_shape, observer) -> None:
@@ -352,13 +346,21 @@ def write_result(out: str | Path, result: PolicyResult, command: str | None = No
     return path
 
 
-def write_failure(out: str | Path, task: str, spec: str, seed: int, noise: bool, episodes: int, error: BaseException) -> Path:
-    """``OUT/<task>/<slug>.json`` of a policy whose run failed: the error, no metrics."""
+def error_text(error: BaseException) -> str:
+    """``Type: message (notes)``: how a failed run is reported."""
+    notes = "; ".join(getattr(error, "__notes__", []) or [])
+    return f"{type(error).__name__}: {error}" + (f" ({notes})" if notes else "")
+
+
+def write_failure(
+    out: str | Path, task: str, spec: str, seed: int, noise: bool, episodes: int, error: BaseException | str
+) -> Path:
+    """``OUT/<task>/<slug>.json`` of a policy whose run failed: the error (an exception or
+    its :func:`error_text`), no metrics."""
     d = Path(out) / task
     d.mkdir(parents=True, exist_ok=True)
     name = slug(spec)
     (d / f"{name}.npz").unlink(missing_ok=True)
-    notes = "; ".join(getattr(error, "__notes__", []) or [])
     record = {
         "task": task,
         "policy": spec,
@@ -366,7 +368,7 @@ def write_failure(out: str | Path, task: str, spec: str, seed: int, noise: bool,
         "seed": seed,
         "noise": noise,
         "status": "failed",
-        "error": f"{type(error).__name__}: {error}" + (f" ({notes})" if notes else ""),
+        "error": error if isinstance(error, str) else error_text(error),
     }
     path = d / f"{name}.json"
     path.write_text(json.dumps(record, indent=2) + "\n")
@@ -421,7 +423,7 @@ def main(args) -> int:
     command = command_line(args)
     failed = 0
     interrupted = False
-    bar = _progress(total, args.progress)
+    bar = progress_bar(total, args.progress)
     try:
         for r in resolved:
             bar.set_description(f"{task} {slug(r.spec)}")
@@ -502,7 +504,9 @@ class _NoBar:
         pass
 
 
-def _progress(total: int, enabled: bool | None):
+def progress_bar(total: int, enabled: bool | None, unit: str = "step", initial: int = 0):
+    """A tqdm bar (or a stand-in without output): ``enabled`` None shows it on a terminal
+    only, True always, False never."""
     if enabled is False:
         return _NoBar()
     try:
@@ -510,7 +514,8 @@ def _progress(total: int, enabled: bool | None):
     except ImportError:
         return _NoBar()
     # disable=None: a bar on a terminal, nothing in a log file, unless --progress forces it.
-    return tqdm(total=total, unit="step", dynamic_ncols=True, disable=None if enabled is None else False)
+    return tqdm(total=total, initial=initial, unit=unit, dynamic_ncols=True,
+                disable=None if enabled is None else False)
 
 
 def add_parser(sub) -> None:

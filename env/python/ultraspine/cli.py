@@ -208,21 +208,10 @@ def _actor(model, normalizer):
 
 def load_policy(model_path: str | Path):
     """A saved model (``ppo_*.zip`` / ``sac_*.zip``) and its ``vecnormalize.pkl`` (if beside it)
-    as a function obs -> action."""
-    import pickle
+    as a function obs -> action (:class:`ultraspine.policies.SB3Policy`)."""
+    from .policies import SB3Policy
 
-    from stable_baselines3 import PPO, SAC
-
-    model_path = Path(model_path)
-    cls = PPO if model_path.name.startswith("ppo") else SAC
-    model = cls.load(model_path, device="cpu")
-    stats = model_path.parent / "vecnormalize.pkl"
-    normalizer = None
-    if stats.exists():
-        with open(stats, "rb") as f:
-            normalizer = pickle.load(f)
-        normalizer.training = False
-    return _actor(model, normalizer)
+    return SB3Policy(model_path).act
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:

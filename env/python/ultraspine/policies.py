@@ -57,11 +57,16 @@ class SB3Policy:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no stable-baselines3 model at {path}")
-        cls = SAC if path.name.startswith("sac") else PPO
+        # The algorithm the file name says (ppo_*/sac_* from `ultraspine train`) first, then the
+        # other one.
+        first, second = (SAC, PPO) if path.name.startswith("sac") else (PPO, SAC)
         try:
-            self.model = cls.load(path, device="cpu")
+            self.model = first.load(path, device="cpu")
         except Exception as e:  # SB3 raises zipfile/KeyError/ValueError for foreign files
-            raise ValueError(f"{path} is not a stable-baselines3 {cls.__name__} model: {e}") from e
+            try:
+                self.model = second.load(path, device="cpu")
+            except Exception:
+                raise ValueError(f"{path} is not a stable-baselines3 PPO or SAC model: {e}") from e
         self._normalizer = None
         stats = path.parent / "vecnormalize.pkl"
         if stats.exists():

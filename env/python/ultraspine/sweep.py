@@ -47,7 +47,10 @@ from .bench import (
     BenchError,
     EpisodeResult,
     PolicyResult,
+    Resolved,
     check_task,
+    error_text,
+    progress_bar,
     resolve,
     run_episode,
     slug,
@@ -187,16 +190,20 @@ def episode_path(out: Path, sweep: Sweep, key: EpisodeKey) -> Path:
     return sweep.task_dir(out, key.variant) / key.task / "episodes" / slug(key.policy) / f"{key.episode:04d}.npz"
 
 
-def run_one(key: EpisodeKey, seed: int, steps: int | None) -> EpisodeResult | str:
-    """One episode (the body of a Ray task): its result, or the error text if it failed."""
-    spec = absolute_policy(key.policy)
+def resolve_for(key: EpisodeKey) -> Resolved:
+    """The policy of an episode, loaded from absolute paths, reported under its sweep name."""
+    resolved = resolve(absolute_policy(key.policy), key.task, key.variant.vertebrae)
+    resolved.name = resolved.spec = key.policy
+    return resolved
+
+
+def run_one(key: EpisodeKey, seed: int, steps: int | None, resolved: Resolved | None = None) -> EpisodeResult | str:
+    """One episode (the body of a Ray task): its result, or the error text if it failed.
+    ``resolved``: the episode's policy if already loaded (else it is loaded here)."""
     try:
-        resolved = resolve(spec, key.task, key.variant.vertebrae)
-        resolved.name = key.policy
-        resolved.spec = key.policy
         return run_episode(
             key.task,
-            resolved,
+            resolved or resolve_for(key),
             key.episode,
             seed,
             key.variant.noise,
@@ -205,8 +212,7 @@ def run_one(key: EpisodeKey, seed: int, steps: int | None) -> EpisodeResult | st
             steps=steps,
         )
     except Exception as e:  # noqa: BLE001 - a failed episode is data for the report
-        notes = "; ".join(getattr(e, "__notes__", []) or [])
-        return f"{type(e).__name__}: {e}" + (f" ({notes})" if notes else "")
+        return error_text(e)
 
 
 def save_episode(path: Path, result: EpisodeResult | str) -> None:
@@ -251,22 +257,11 @@ def load_episode(path: Path) -> EpisodeResult | str:
         )
 
 
-def _bar(total: int, enabled: bool | None, initial: int = 0):
-    from .bench import _NoBar
-
-    if enabled is False:
-        return _NoBar()
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return _NoBar()
-    return tqdm(total=total, initial=initial, unit="episode", dynamic_ncols=True, disable=None if enabled is None else False)
-
-
-def _run_local(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar) -> None:
+def _run_local(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar, policies: dict) -> None:
     for key in todo:
         bar.set_description(f"{key.task} {slug(key.policy)}")
-        save_episode(episode_path(out, sweep, key), run_one(key, sweep.seed, sweep.steps))
+        resolved = policies[(key.task, key.policy, key.variant.vertebrae)]
+        save_episode(episode_path(out, sweep, key), run_one(key, sweep.seed, sweep.steps, resolved))
         bar.update(1)
 
 
@@ -291,7 +286,7 @@ def _run_ray(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar, address: str 
                 try:
                     result = ray.get(ref)
                 except Exception as e:  # noqa: BLE001 - the worker died more than MAX_RETRIES times
-                    result = f"{type(e).__name__}: {e}"
+                    result = error_text(e)
                 save_episode(episode_path(out, sweep, key), result)
                 bar.set_description(f"{key.task} {slug(key.policy)}")
                 bar.update(1)
@@ -317,17 +312,21 @@ def run_sweep(
     keys = sweep.keys()
     if not keys:
         raise BenchError("the sweep has no episodes (2D tasks only run with vertebrae = 3)")
-    # Resolve every policy on every task once up front: typos and wrong plugins fail now.
-    for task, policy, v in {(k.task, k.policy, k.variant.vertebrae) for k in keys}:
-        resolve(absolute_policy(policy), task, v)
+    # Resolve every policy on every task once up front: typos and wrong plugins fail now, and
+    # a local run reuses them for every episode (Ray workers load their own).
+    policies: dict[tuple[str, str, int], Resolved] = {}
+    for k in keys:
+        which = (k.task, k.policy, k.variant.vertebrae)
+        if which not in policies:
+            policies[which] = resolve_for(k)
     todo = [k for k in keys if not (resume and episode_path(out, sweep, k).is_file())]
-    bar = _bar(len(keys), progress, initial=len(keys) - len(todo))
+    bar = progress_bar(len(keys), progress, unit="episode", initial=len(keys) - len(todo))
     t0 = time.perf_counter()
     try:
         if ray:
             _run_ray(todo, sweep, out, bar, address)
         else:
-            _run_local(todo, sweep, out, bar)
+            _run_local(todo, sweep, out, bar, policies)
     finally:
         bar.close()
     wall = time.perf_counter() - t0
@@ -351,7 +350,7 @@ def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | N
         errors = [r for r in results if isinstance(r, str)]
         if errors:
             failed += 1
-            write_failure(d, task, policy, sweep.seed, variant.noise, sweep.episodes, RuntimeError(errors[0]))
+            write_failure(d, task, policy, sweep.seed, variant.noise, sweep.episodes, errors[0])
             continue
         result = PolicyResult(task, policy, sweep.seed, variant.noise, results, variant.vertebrae, dict(variant.params))
         write_result(d, result, command)
