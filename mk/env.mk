@@ -20,10 +20,31 @@ train-bend2d: env-develop
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 2000000 --seed 1 --out $(OUT)/bend2d-stage2 --resume $(OUT)/bend2d-stage1/ppo_bend2d.zip --learning-rate 1e-4
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1500000 --seed 2 --out env/policies/bend2d --resume $(OUT)/bend2d-stage2/ppo_bend2d.zip --learning-rate 5e-5
 
-EXTRA_TESTS += test-env
+EXTRA_TESTS += test-env-rust test-env
+
+# The extension crate's own Rust unit tests (env/src/mlp.rs, ...): without the
+# extension-module feature the test binary links libpython, as a normal program must.
+.PHONY: test-env-rust
+test-env-rust:
+	$(CARGO) test -p ultraspine-env --no-default-features --lib
 EXTRA_BENCHES += bench-env
 EXTRA_DEMOS += env-develop
 
 # Reproduces env/policies/bend3d (PPO, 1e6 steps, 8 native envs, seed 0).
 train-bend3d: env-develop
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --timesteps 1000000 --seed 0 --out env/policies/bend3d
+
+# Act time of the shipped learned policies on the Rust inference path against torch, same run.
+.PHONY: bench-inference
+bench-inference: env-develop
+	$(PY) env/bench/bench_inference.py --out $(OUT)/bench_inference.json
+EXTRA_BENCHES += bench-inference
+
+# Regenerates the evaluated part of every shipped result.json (the learned policy on the Rust
+# inference path, the baselines, the ratios; every number deterministic on any CPU) and the
+# table of them in env/README.md; env/tests/test_shipped_policies.py checks both exactly.
+.PHONY: policy-results
+policy-results: env-develop
+	for t in bend2d bend3d; do OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine evaluate --model env/policies/$$t/ppo_$$t.zip \
+		--task $$t --write env/policies/$$t/result.json > /dev/null || exit 1; done
+	$(PY) -c "from ultraspine.cli import write_policy_table; write_policy_table('env/README.md', 'env/policies')"

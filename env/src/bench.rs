@@ -19,6 +19,7 @@ use ultraspine_plugin::PluginPolicy;
 
 use crate::bend::{Parameter, Setup, shared_task_with};
 use crate::errors::{control_to_py, plugin_to_py, to_py, value_error};
+use crate::mlp::{Mlp, PyMlpPolicy};
 use crate::{PyBendTask, rows};
 
 /// The task `name` with `vertebrae` (3D) and the overrides of `params` (a dict of
@@ -45,14 +46,23 @@ pub fn bench_task(name: &str, vertebrae: usize, params: Option<&Bound<'_, PyDict
     shared_task_with(name, vertebrae, &overrides).map_err(to_py)
 }
 
-/// A Python object with `reset(seed)` and `act(obs) -> action` as a [`Policy`]: it sees the
-/// Gymnasium observation of `setup` (state, reference samples ahead, previous action, as
-/// float32) and answers in the environment's action units; the action is clipped into the
-/// action box exactly as `BendTask.step` does, so a policy scores the same here as in the
-/// environment. An exception in `reset` or `act` ends the episode and is raised again,
-/// unchanged, to the caller.
-struct PythonPolicy {
-    object: Py<PyAny>,
+/// Where an [`ObservingPolicy`]'s actions come from.
+enum Actor {
+    /// A Python object's `act(obs)`, called back with the GIL.
+    Python(Py<PyAny>),
+    /// A learned MLP evaluated in Rust ([`Mlp`]): no call back into Python, the same bits on
+    /// every CPU.
+    Mlp(Box<Mlp>),
+}
+
+/// A policy that sees the Gymnasium observation of `setup` (state, reference samples ahead,
+/// previous action, as float32) and answers in the environment's action units: a Python
+/// object with `reset(seed)` and `act(obs) -> action`, or a learned MLP evaluated in Rust.
+/// The action is clipped into the action box exactly as `BendTask.step` does, so a policy
+/// scores the same here as in the environment. An exception in a Python `reset` or `act` ends
+/// the episode and is raised again, unchanged, to the caller.
+struct ObservingPolicy {
+    actor: Actor,
     name: String,
     setup: Arc<Setup>,
     prev_action: Vec<f64>,
@@ -62,7 +72,20 @@ struct PythonPolicy {
     error: Option<PyErr>,
 }
 
-impl PythonPolicy {
+impl ObservingPolicy {
+    fn new(actor: Actor, name: String, setup: Arc<Setup>) -> Self {
+        Self {
+            actor,
+            name,
+            prev_action: vec![0.0; setup.n_cables],
+            obs: vec![0.0; setup.obs_dim],
+            rest_lengths: vec![0.0; setup.n_cables],
+            setup,
+            clipped: 0,
+            error: None,
+        }
+    }
+
     fn fail(&mut self, step: usize, message: String, error: Option<PyErr>) -> ControlError {
         self.error = error;
         ControlError::External {
@@ -72,19 +95,33 @@ impl PythonPolicy {
         }
     }
 
-    fn call_act(&self, py: Python<'_>) -> PyResult<Vec<f32>> {
-        let obs = PyArray1::from_slice(py, &self.obs);
-        let out = self.object.bind(py).call_method1("act", (obs,))?;
-        let np = py.import("numpy")?;
-        let a = np
-            .call_method1("asarray", (out, "float32"))?
-            .call_method1("reshape", (-1,))?;
-        let a = a.cast_into::<PyArray1<f32>>()?;
-        Ok(a.readonly().as_array().to_vec())
+    /// The actor's action for `self.obs`: the message and the Python exception, if any, on
+    /// failure.
+    fn call_actor(&self) -> Result<Vec<f32>, (String, Option<PyErr>)> {
+        match &self.actor {
+            Actor::Python(object) => Python::attach(|py| {
+                let obs = PyArray1::from_slice(py, &self.obs);
+                let out = object.bind(py).call_method1("act", (obs,))?;
+                let np = py.import("numpy")?;
+                let a = np
+                    .call_method1("asarray", (out, "float32"))?
+                    .call_method1("reshape", (-1,))?;
+                let a = a.cast_into::<PyArray1<f32>>()?;
+                Ok(a.readonly().as_array().to_vec())
+            })
+            .map_err(|e: PyErr| (format!("act raised {e}"), Some(e))),
+            Actor::Mlp(mlp) => {
+                let obs: Vec<f64> = self.obs.iter().map(|&o| f64::from(o)).collect();
+                let mut action = vec![0.0; mlp.action_dim()];
+                mlp.act(&obs, &mut action).map_err(|e| (e.to_string(), None))?;
+                // Rounded once, as the Python object path rounds what `act` returns.
+                Ok(action.iter().map(|&a| a as f32).collect())
+            }
+        }
     }
 }
 
-impl Policy for PythonPolicy {
+impl Policy for ObservingPolicy {
     fn name(&self) -> &str {
         &self.name
     }
@@ -92,7 +129,10 @@ impl Policy for PythonPolicy {
     fn reset(&mut self, seed: u64) {
         self.setup.initial_action(&mut self.prev_action);
         self.clipped = 0;
-        self.error = Python::attach(|py| self.object.bind(py).call_method1("reset", (seed,)).err());
+        self.error = match &self.actor {
+            Actor::Python(object) => Python::attach(|py| object.bind(py).call_method1("reset", (seed,)).err()),
+            Actor::Mlp(_) => None,
+        };
     }
 
     fn act(&mut self, obs: &Observation<'_>) -> Result<Action, ControlError> {
@@ -104,9 +144,9 @@ impl Policy for PythonPolicy {
         obs.validate()?;
         self.setup
             .observe(obs.state, obs.step, &self.prev_action, &mut self.obs);
-        let action = match Python::attach(|py| self.call_act(py)) {
+        let action = match self.call_actor() {
             Ok(a) => a,
-            Err(e) => return Err(self.fail(obs.step, format!("act raised {e}"), Some(e))),
+            Err((message, e)) => return Err(self.fail(obs.step, message, e)),
         };
         let m = self.setup.n_cables;
         if action.len() != m {
@@ -128,17 +168,18 @@ impl Policy for PythonPolicy {
     }
 }
 
-/// The policy behind a `policy` argument: a built-in name, `plugin:PATH`, or a Python object.
+/// The policy behind a `policy` argument: a built-in name, `plugin:PATH`, or a policy that
+/// observes like the environments (a Python object or an `MlpPolicy`).
 enum AnyPolicy {
     Native(Box<dyn Policy>),
-    Python(Box<PythonPolicy>),
+    Observing(Box<ObservingPolicy>),
 }
 
 impl AnyPolicy {
     fn policy(&mut self) -> &mut dyn Policy {
         match self {
             Self::Native(p) => p.as_mut(),
-            Self::Python(p) => p.as_mut(),
+            Self::Observing(p) => p.as_mut(),
         }
     }
 }
@@ -157,16 +198,19 @@ fn resolve(
         }
         return Ok(AnyPolicy::Native(policy_by_name(spec, task).map_err(control_to_py)?));
     }
-    for method in ["reset", "act"] {
-        if !policy.hasattr(method)? {
-            return Err(value_error(format!(
-                "a policy object needs reset(seed) and act(obs); {} has no `{method}`",
-                policy.get_type().name()?
-            )));
+    let mlp = policy.cast::<PyMlpPolicy>().ok().map(|p| p.get());
+    if mlp.is_none() {
+        for method in ["reset", "act"] {
+            if !policy.hasattr(method)? {
+                return Err(value_error(format!(
+                    "a policy object needs reset(seed) and act(obs); {} has no `{method}`",
+                    policy.get_type().name()?
+                )));
+            }
         }
     }
     let observer = observer.ok_or_else(|| {
-        value_error("a Python policy needs `observer`: a BendTask giving its observation and action units")
+        value_error("a Python or MlpPolicy policy needs `observer`: a BendTask giving its observation and action units")
     })?;
     let base = observer.inner.setup();
     if base.config.task != task.name.as_str() {
@@ -177,20 +221,29 @@ fn resolve(
         )));
     }
     let setup = Arc::new(Setup::for_task(base.config.clone(), task.clone()));
-    let name = match name {
-        Some(n) => n,
-        None => policy.get_type().name()?.to_string(),
+    let (actor, default_name) = match mlp {
+        Some(m) => {
+            if m.inner.observation_dim() != setup.obs_dim || m.inner.action_dim() != setup.n_cables {
+                return Err(value_error(format!(
+                    "MlpPolicy `{}` takes observations ({},) and gives actions ({},); task {} has observations \
+                     ({},) and actions ({},)",
+                    m.name,
+                    m.inner.observation_dim(),
+                    m.inner.action_dim(),
+                    task.name.as_str(),
+                    setup.obs_dim,
+                    setup.n_cables
+                )));
+            }
+            (Actor::Mlp(Box::new(m.inner.clone())), m.name.clone())
+        }
+        None => (
+            Actor::Python(policy.clone().unbind()),
+            policy.get_type().name()?.to_string(),
+        ),
     };
-    Ok(AnyPolicy::Python(Box::new(PythonPolicy {
-        object: policy.clone().unbind(),
-        name,
-        prev_action: vec![0.0; setup.n_cables],
-        obs: vec![0.0; setup.obs_dim],
-        rest_lengths: vec![0.0; setup.n_cables],
-        setup,
-        clipped: 0,
-        error: None,
-    })))
+    let name = name.unwrap_or(default_name);
+    Ok(AnyPolicy::Observing(Box::new(ObservingPolicy::new(actor, name, setup))))
 }
 
 /// Raise the Python exception behind a failed episode, with a note saying where it happened.
@@ -224,7 +277,8 @@ fn episode_error(py: Python<'_>, e: RunError, stored: Option<PyErr>) -> PyErr {
 /// its metrics (JSON of `Metrics`) and trajectories.
 ///
 /// `policy`: a built-in name (`smoothing-mpc`, `reference-mpc`, `feedforward`,
-/// `zero-change`), `"plugin:PATH"`, or an object with `reset(seed)` and `act(obs)` (then
+/// `zero-change`), `"plugin:PATH"`, an `MlpPolicy` (evaluated in Rust, without calling back
+/// into Python), or an object with `reset(seed)` and `act(obs)` (for these two,
 /// `observer`, a `BendTask` of the same task, defines its observation and action units, and
 /// `name` its reported name). `noise_seed`: the §8 noise with that seed (None: none).
 /// `params`: model parameters to vary (`stiffness`, `damping`, `node_mass`). `progress`:
@@ -291,7 +345,7 @@ pub fn run_episode<'py>(
         (r, any)
     });
     let (stored, clipped) = match &mut any {
-        AnyPolicy::Python(p) => (p.error.take(), p.clipped),
+        AnyPolicy::Observing(p) => (p.error.take(), p.clipped),
         AnyPolicy::Native(_) => (None, 0),
     };
     let episode = result.map_err(|e| episode_error(py, e, hook_error.or(stored)))?;

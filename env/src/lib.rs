@@ -20,6 +20,7 @@
 mod bench;
 mod bend;
 mod errors;
+mod mlp;
 mod policies;
 mod render;
 
@@ -944,6 +945,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBendTask>()?;
     m.add_class::<PyBendTaskBatch>()?;
     m.add_class::<policies::Controller>()?;
+    m.add_class::<mlp::PyMlpPolicy>()?;
     m.add_function(wrap_pyfunction!(bench::run_episode, m)?)?;
     m.add_function(wrap_pyfunction!(bench::summarize_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(bench::metrics_of_trajectory, m)?)?;

@@ -113,7 +113,8 @@ def test_policy_acts_as_rllibs_own_inference_path(trained):
     env_to_module.prepend(frozen)
     module_to_env = ConnectorPipelineV2.from_checkpoint(ckpt / "env_runner" / "module_to_env_connector")
     module = RLModule.from_checkpoint(ckpt / "learner_group" / "learner" / "rl_module" / "default_policy")
-    policy = RLlibPolicy(trained)
+    policy = RLlibPolicy(trained, inference="torch")
+    assert policy.inference == "torch" and policy.native is None
 
     env = gym.make("ultraspine/Bend2D-v0")
     obs, _ = env.reset(seed=0)
@@ -278,6 +279,26 @@ def test_env_made_in_a_worker_matches_local(local_ray, env_id):
     assert remote == [local, local]
 
 
+def test_default_module_is_evaluated_in_rust_within_float32_rounding_of_torch(trained):
+    """The default PPO RLModule (tanh MLP encoder, linear pi head, diagonal Gaussian) and its
+    MeanStdFilter run on the Rust path; its actions agree with RLlib's torch path to float32
+    rounding (the torch path computes the filter and the network in float32, ~6e-8 relative
+    per operation; the largest difference measured over these observations is below 1e-6)."""
+    policy = RLlibPolicy(trained)
+    assert policy.inference == "rust" and policy.fallback_reason is None
+    env = gym.make("ultraspine/Bend2D-v0")
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    observations = [obs]
+    for _ in range(50):
+        obs, *_ = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+        observations.append(obs)
+    batch = np.stack(observations)
+    np.testing.assert_allclose(policy.act(batch), policy.torch_act(batch), rtol=0, atol=1e-5)
+    with pytest.raises(ValueError, match="inference must be one of"):
+        RLlibPolicy(trained, inference="onnx")
+
+
 def test_checkpoint_is_benchmarked(trained, tmp_path):
     """`ultraspine bench --policy rllib:DIR`: the checkpoint runs through the benchmark's loop,
     visiting the states it visits in the Gymnasium environment, bit for bit."""
@@ -288,6 +309,7 @@ def test_checkpoint_is_benchmarked(trained, tmp_path):
                  "--out", str(tmp_path), "--no-progress"]) == 0
     r = json.loads((tmp_path / "bend2d" / f"{slug(spec)}.json").read_text())
     assert r["status"] == "ok" and r["policy"] == spec and r["steps"] == 100
+    assert r["inference"] == "rust"
     for key in REQUIRED_KEYS:
         assert key in r
     assert np.isfinite(r["top_rms_position_error_m"]) and np.isfinite(r["mean_act_time_s"])

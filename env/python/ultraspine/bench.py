@@ -11,6 +11,9 @@ Policy specifications (``--policy``):
 * ``smoothing-mpc``, ``reference-mpc``, ``feedforward``, ``zero-change``: the built-ins;
 * ``sb3:PATH.zip``: a stable-baselines3 model (with ``vecnormalize.pkl`` beside it, if any);
 * ``rllib:PATH``: an RLlib checkpoint of ``ultraspine train --backend rllib`` (needs Ray);
+  both evaluated in Rust (``--inference rust``, the default where the network is a plain MLP:
+  the same row on every CPU) or through torch (``--inference torch``; the fallback for other
+  networks); the JSON's ``inference`` says which ran;
 * ``plugin:PATH.so``: a C-ABI policy plugin (``plugin/include/ultraspine_policy.h``);
 * ``py:module:attr``: a Python object with ``reset(seed)`` and ``act(obs)``; ``attr`` may be
   the object, a class (instantiated without arguments) or a factory function. It sees the
@@ -38,6 +41,7 @@ import numpy as np
 
 from . import _core
 from .envs._base import DEFAULTS, core_arguments
+from .learned import INFERENCE, UnsupportedArchitecture
 from .policies import CONTROLLERS
 
 #: The task names (product.md §5).
@@ -105,6 +109,8 @@ class Resolved:
     name: str
     observer: Any = None
     kind: str = "builtin"
+    #: Facts recorded in the result JSON (learned policies: ``inference``, ``normalizer``).
+    info: dict[str, Any] = field(default_factory=dict)
 
 
 def _observer(task: str, vertebrae: int, env_kwargs: dict[str, Any] | None) -> Any:
@@ -155,8 +161,24 @@ def _python_object(target: str) -> Any:
     return obj
 
 
-def resolve(spec: str, task: str, vertebrae: int = 3) -> Resolved:
+def _learned(spec: str, policy: Any, observer: Any, kind: str, obs_shape, act_shape) -> Resolved:
+    """A learned policy: run as its Rust ``MlpPolicy`` when it has one (no call back into
+    Python), else as the Python object (torch)."""
+    _check_shapes(spec, obs_shape, act_shape, observer)
+    info = {"inference": policy.inference}
+    if policy.fallback_reason:
+        info["inference_fallback_reason"] = policy.fallback_reason
+    if kind == "sb3":
+        info["normalizer"] = None if policy.normalizer_path is None else str(policy.normalizer_path)
+    runner = policy.native if policy.native is not None else policy
+    return Resolved(spec, runner, spec, observer, kind=kind, info=info)
+
+
+def resolve(spec: str, task: str, vertebrae: int = 3, inference: str = "auto") -> Resolved:
     """Load the policy of a ``--policy`` specification for ``task``.
+
+    ``inference`` (learned policies): ``auto``, ``rust`` or ``torch``, see
+    :class:`ultraspine.policies.SB3Policy`.
 
     Raises :class:`BenchError` for an unknown name or a policy of other dimensions,
     ``FileNotFoundError`` for a missing model or plugin, ``ultraspine.PluginError`` for a
@@ -177,19 +199,17 @@ def resolve(spec: str, task: str, vertebrae: int = 3) -> Resolved:
     if kind == "sb3":
         from .policies import SB3Policy
 
-        policy = SB3Policy(rest)
+        policy = SB3Policy(rest, inference=inference)
         observer = _observer(task, vertebrae, None)
-        _check_shapes(spec, policy.observation_shape, policy.action_shape, observer)
-        return Resolved(spec, policy, spec, observer, kind="sb3")
+        return _learned(spec, policy, observer, "sb3", policy.observation_shape, policy.action_shape)
     if kind == "rllib":
         try:
             from .rllib import RLlibPolicy
         except ImportError as e:
             raise BenchError(f"rllib: policies need Ray RLlib (pip install 'ultraspine[ray]'): {e}") from e
-        policy = RLlibPolicy(rest)
+        policy = RLlibPolicy(rest, inference=inference)
         observer = _observer(task, vertebrae, None)
-        _check_shapes(spec, policy.observation_space.shape, policy.action_space.shape, observer)
-        return Resolved(spec, policy, spec, observer, kind="rllib")
+        return _learned(spec, policy, observer, "rllib", policy.observation_space.shape, policy.action_space.shape)
     if kind == "py":
         obj = _python_object(rest)
         observer = _observer(task, vertebrae, getattr(obj, "env_kwargs", None))
@@ -270,6 +290,8 @@ class PolicyResult:
     episodes: list[EpisodeResult]
     vertebrae: int = 3
     params: dict[str, float] = field(default_factory=dict)
+    #: The resolved policy's recorded facts (:attr:`Resolved.info`).
+    info: dict[str, Any] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         eps = sorted(self.episodes, key=lambda e: e.index)
@@ -281,6 +303,7 @@ class PolicyResult:
         s["control_period_s"] = eps[0].control_period_s
         s["vertebrae"] = self.vertebrae
         s["params"] = dict(self.params)
+        s.update(self.info)
         s["per_episode"] = [e.metrics for e in eps]
         return s
 
@@ -315,7 +338,7 @@ def run_policy(
         results.append(
             run_episode(task, resolved, e, seed, noise, vertebrae=vertebrae, params=params, steps=steps, progress=tick)
         )
-    return PolicyResult(task, spec, seed, noise, results, vertebrae, dict(params or {}))
+    return PolicyResult(task, spec, seed, noise, results, vertebrae, dict(params or {}), dict(resolved.info))
 
 
 def write_result(out: str | Path, result: PolicyResult, command: str | None = None) -> Path:
@@ -410,8 +433,8 @@ def main(args) -> int:
             raise BenchError(f"--episodes must be >= 1, got {args.episodes}")
         params = parse_params(args.param)
         # Resolve every policy first: a typo or a wrong plugin fails before hours of MPC.
-        resolved = [resolve(spec, task, args.vertebrae) for spec in dict.fromkeys(args.policy)]
-    except (BenchError, FileNotFoundError, ImportError, _core.PluginError) as e:
+        resolved = [resolve(spec, task, args.vertebrae, args.inference) for spec in dict.fromkeys(args.policy)]
+    except (BenchError, FileNotFoundError, ImportError, _core.PluginError, UnsupportedArchitecture) as e:
         print(f"ultraspine bench: error: {e}", file=sys.stderr)
         return 2
     episode_steps = _core.Simulator(task, args.vertebrae).episode_steps
@@ -467,6 +490,8 @@ def command_line(args) -> str:
     words += ["--episodes", str(args.episodes), "--seed", str(args.seed)]
     if args.noise:
         words.append("--noise")
+    if getattr(args, "inference", "auto") != "auto":
+        words += ["--inference", args.inference]
     if args.task.startswith("bend3d") and args.vertebrae != 3:
         words += ["--vertebrae", str(args.vertebrae)]
     if args.steps:
@@ -538,6 +563,9 @@ def add_parser(sub) -> None:
     b.add_argument("--progress", action=__import__("argparse").BooleanOptionalAction, default=None,
                    help="progress bar (default: on a terminal only)")
     b.add_argument("--threads", type=int, default=1, help="torch threads for learned policies")
+    b.add_argument("--inference", choices=INFERENCE, default="auto",
+                   help="learned policies (sb3:, rllib:): rust evaluates plain MLPs in Rust, the same bits on "
+                        "every CPU; torch uses the framework; auto (default) takes rust where it applies")
     b.add_argument("--sweep", default=None, metavar="FILE.toml",
                    help="run the grid of a sweep file instead of --task/--policy (see ultraspine.sweep)")
     b.add_argument("--ray", nargs="?", const="local-default", default=None, metavar="ADDRESS",
@@ -557,7 +585,7 @@ def _cmd(args) -> int:
         return sweep_main(args)
 
     os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
-    if any(p.startswith(("sb3:", "rllib:")) for p in args.policy):
+    if args.inference == "torch" and any(p.startswith(("sb3:", "rllib:")) for p in args.policy):
         import torch
 
         torch.set_num_threads(args.threads)

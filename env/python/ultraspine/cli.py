@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 import time
 from pathlib import Path
 
@@ -25,67 +26,44 @@ def _threads(n: int) -> None:
     torch.set_num_threads(n)
 
 
-def evaluate_policy_errors(act, task: str, episodes: int = 1, seed: int = 0, **env_kwargs) -> dict:
-    """Run ``act(obs) -> action`` for whole episodes; the top vertebra's tracking errors."""
-    import gymnasium as gym
-    import numpy as np
+#: The metrics a ``result.json`` records for each policy (from the benchmark's summary).
+RESULT_KEYS = (
+    "episodes",
+    "top_rms_position_error_m",
+    "top_max_position_error_m",
+    "top_final_position_error_m",
+    "top_rms_angle_error_rad",
+)
 
-    import ultraspine  # noqa: F401
+#: The baselines a ``result.json`` compares a learned policy with, per task.
+RESULT_BASELINES = {"bend2d": ("feedforward", "reference-mpc", "smoothing-mpc"), "bend3d": ("feedforward", "reference-mpc")}
 
-    env = env_kwargs.pop("_env", None) or gym.make(TASK_IDS[task], **env_kwargs)
-    rms, final, maximum, rms_angle, returns = [], [], [], [], []
-    for ep in range(episodes):
-        obs, _ = env.reset(seed=seed + ep)
-        pos, ang, ret = [], [], 0.0
-        done = False
-        while not done:
-            obs, r, term, trunc, info = env.step(act(obs))
-            pos.append(info["top_position_error"])
-            ang.append(info["top_angle_error"])
-            ret += r
-            done = term or trunc
-        rms.append(float(np.sqrt(np.mean(np.square(pos)))))
-        rms_angle.append(float(np.sqrt(np.mean(np.square(ang)))))
-        final.append(float(pos[-1]))
-        maximum.append(float(np.max(pos)))
-        returns.append(ret)
-    return {
-        "episodes": episodes,
-        "top_rms_position_error_m": float(np.mean(rms)),
-        "top_max_position_error_m": float(np.mean(maximum)),
-        "top_final_position_error_m": float(np.mean(final)),
-        "top_rms_angle_error_rad": float(np.mean(rms_angle)),
-        "mean_return": float(np.mean(returns)),
+
+def evaluate(spec: str, task: str, episodes: int = 1, seed: int = 0, inference: str = "auto") -> dict:
+    """``spec`` (any ``--policy`` of the benchmark) on ``task`` through the benchmark's episode
+    runner: the :data:`RESULT_KEYS` of its summary, and ``inference`` for a learned policy."""
+    from .bench import resolve, run_policy
+
+    resolved = resolve(spec, task, inference=inference)
+    summary = run_policy(task, spec, episodes=episodes, seed=seed, resolved=resolved).summary()
+    out = {k: summary[k] for k in RESULT_KEYS}
+    if "inference" in summary:
+        out["inference"] = summary["inference"]
+    return out
+
+
+def shipped_result(spec: str, task: str, episodes: int = 1, seed: int = 0) -> dict:
+    """The evaluated part of a shipped ``result.json``: the policy, the task's baselines and
+    the ratios to the reference MPC (every number deterministic, on any CPU)."""
+    result = {"policy": evaluate(spec, task, episodes, seed)}
+    for name in RESULT_BASELINES[task]:
+        result[name] = evaluate(name, task, episodes, seed)
+    ref = result["reference-mpc"]
+    result["ratio_to_reference_mpc"] = {
+        "top_rms_position_error": result["policy"]["top_rms_position_error_m"] / ref["top_rms_position_error_m"],
+        "top_rms_angle_error": result["policy"]["top_rms_angle_error_rad"] / ref["top_rms_angle_error_rad"],
     }
-
-
-def feedforward_errors(task: str, **env_kwargs) -> dict:
-    """The inverse-statics reference input applied open loop (the ``feedforward`` policy)."""
-    import gymnasium as gym
-
-    import ultraspine  # noqa: F401
-
-    probe = gym.make(TASK_IDS[task], action_mode="metres", **env_kwargs).unwrapped
-    u = probe.reference_inputs()
-
-    def act(obs, state={"k": 0}):
-        state["k"] += 1
-        return u[min(state["k"], len(u) - 1)]
-
-    return evaluate_policy_errors(act, task, action_mode="metres", **env_kwargs)
-
-
-def controller_errors(name: str, task: str, **env_kwargs) -> dict:
-    """A built-in Rust controller (e.g. ``reference-mpc``) on the task, in metres mode."""
-    import gymnasium as gym
-
-    import ultraspine  # noqa: F401
-    from ultraspine.policies import ControllerPolicy
-
-    env = gym.make(TASK_IDS[task], action_mode="metres", **env_kwargs)
-    policy = ControllerPolicy(name, env)
-    policy.reset(0)
-    return evaluate_policy_errors(lambda o: policy.act(o), task, action_mode="metres", _env=env, **env_kwargs)
+    return result
 
 
 def _plot_curve(monitor_csv: Path, png: Path, title: str) -> None:
@@ -170,11 +148,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     wall = time.time() - t0
     path = out / f"{args.algo}_{args.task}.zip"
     model.save(path)
-    normalizer = None
     if isinstance(venv, VecNormalize):
         venv.save(str(out / "vecnormalize.pkl"))
-        normalizer = venv
-        normalizer.training = False
     venv.close()
     _plot_curve(out / "monitor.csv", out / "learning_curve.png", f"{args.algo.upper()} on {args.task}")
     result = {
@@ -191,37 +166,91 @@ def cmd_train(args: argparse.Namespace) -> int:
         + (f" --learning-rate {args.learning_rate}" if args.learning_rate is not None else ""),
     }
     if args.eval:
-        result["policy"] = evaluate_policy_errors(_actor(model, normalizer), args.task)
-        result["feedforward"] = feedforward_errors(args.task)
-        result["reference-mpc"] = controller_errors("reference-mpc", args.task)
+        result.update(shipped_result(f"sb3:{path}", args.task))
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
     print(json.dumps(result, indent=2))
     return 0
 
 
-def _actor(model, normalizer):
-    """obs -> deterministic action, through the frozen observation statistics if any."""
-    if normalizer is None:
-        return lambda o: model.predict(o, deterministic=True)[0]
-    return lambda o: model.predict(normalizer.normalize_obs(o), deterministic=True)[0]
+#: The markers around the generated table of shipped policies in a Markdown file.
+TABLE_MARKERS = ("<!-- shipped-policies:begin (make policy-results) -->", "<!-- shipped-policies:end -->")
 
 
-def load_policy(model_path: str | Path):
-    """A saved model (``ppo_*.zip`` / ``sac_*.zip``) and its ``vecnormalize.pkl`` (if beside it)
-    as a function obs -> action (:class:`ultraspine.policies.SB3Policy`)."""
-    from .policies import SB3Policy
+def _length(m: float) -> str:
+    return f"{m * 1e6:.3g} µm" if m < 1e-4 else f"{m * 1e3:.3g} mm"
 
-    return SB3Policy(model_path).act
+
+def policy_table(results: dict[str, dict]) -> str:
+    """The Markdown table of shipped policies (``results``: task → its result.json), every
+    number from the files."""
+    names = {"reference-mpc": "reference-input MPC", "smoothing-mpc": "smoothing MPC", "feedforward": "feedforward"}
+    lines = [
+        "| task | policy | RMS position error | RMS angle error | inference | training |",
+        "|---|---|---:|---:|---|---|",
+    ]
+    for task, r in results.items():
+        p = r["policy"]
+        minutes = r["train_wall_time_s"] / 60
+        lines.append(
+            f"| {task} | {r['algo'].upper()} (`policies/{task}`) | {_length(p['top_rms_position_error_m'])} "
+            f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {p['inference']} "
+            f"| {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min (`make train-{task}`) |"
+        )
+        for name in RESULT_BASELINES[task]:
+            b = r[name]
+            lines.append(
+                f"| {task} | {names[name]} | {_length(b['top_rms_position_error_m'])} "
+                f"| {b['top_rms_angle_error_rad'] * 1e3:.3g} mrad | | |"
+            )
+    return "\n".join(lines)
+
+
+def shipped_results(policies: str | Path) -> dict[str, dict]:
+    """task → the ``result.json`` of every shipped policy under ``policies`` (task order)."""
+    return {t: json.loads((Path(policies) / t / "result.json").read_text()) for t in RESULT_BASELINES}
+
+
+def write_policy_table(markdown: str | Path, policies: str | Path) -> None:
+    """Replace the table between :data:`TABLE_MARKERS` in ``markdown`` with
+    :func:`policy_table` of the ``result.json`` files under ``policies``."""
+    markdown = Path(markdown)
+    results = shipped_results(policies)
+    text = markdown.read_text()
+    begin, end = TABLE_MARKERS
+    head, sep, rest = text.partition(begin)
+    _, sep2, tail = rest.partition(end)
+    if not sep or not sep2:
+        raise ValueError(f"{markdown} has no {begin} ... {end} markers")
+    markdown.write_text(f"{head}{begin}\n{policy_table(results)}\n{end}{tail}")
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    _threads(args.threads)
-    act = load_policy(args.model)
-    result = {
-        "policy": evaluate_policy_errors(act, args.task, episodes=args.episodes, seed=args.seed),
-        "feedforward": feedforward_errors(args.task),
-        "reference-mpc": controller_errors("reference-mpc", args.task),
-    }
+    from .bench import BenchError
+    from .learned import UnsupportedArchitecture
+
+    spec = args.model if ":" in args.model else f"sb3:{args.model}"
+    try:
+        if args.write:
+            result = shipped_result(spec, args.task, args.episodes, args.seed)
+            path = Path(args.write)
+            # Training provenance (commands, wall times, stages) stays; the evaluated part is
+            # replaced.
+            old = json.loads(path.read_text()) if path.exists() else {}
+            old.update(result)
+            old["evaluate_command"] = (
+                f"ultraspine evaluate --model {args.model} --task {args.task} --episodes {args.episodes} "
+                f"--seed {args.seed} --write {args.write}"
+            )
+            path.write_text(json.dumps(old, indent=2) + "\n")
+            print(f"wrote {path}")
+
+        else:
+            result = {"policy": evaluate(spec, args.task, args.episodes, args.seed, args.inference)}
+            for name in RESULT_BASELINES[args.task][:2]:
+                result[name] = evaluate(name, args.task, args.episodes, args.seed)
+    except (BenchError, FileNotFoundError, UnsupportedArchitecture, ValueError) as e:
+        print(f"ultraspine evaluate: error: {e}", file=sys.stderr)
+        return 2
     print(json.dumps(result, indent=2))
     return 0
 
@@ -250,12 +279,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="VecNormalize observations and rewards (statistics saved with the model)")
     t.add_argument("--eval", action=argparse.BooleanOptionalAction, default=True, help="evaluate after training")
     t.set_defaults(func=cmd_train)
-    e = sub.add_parser("evaluate", help="tracking errors of a saved model and of the feedforward baseline")
-    e.add_argument("--model", required=True)
+    e = sub.add_parser("evaluate", help="tracking errors of a saved model and of the baselines (benchmark runner)")
+    e.add_argument("--model", required=True, help="an SB3 .zip, or any --policy of `ultraspine bench` (rllib:DIR, ...)")
     e.add_argument("--task", choices=sorted(TASK_IDS), default="bend2d")
     e.add_argument("--episodes", type=int, default=1)
     e.add_argument("--seed", type=int, default=0)
     e.add_argument("--threads", type=int, default=1)
+    e.add_argument("--inference", choices=("auto", "rust", "torch"), default="auto",
+                   help="learned policies: Rust (the same bits on every CPU) or torch")
+    e.add_argument("--write", default=None, metavar="RESULT.json",
+                   help="update the evaluated part of a result.json (policy, baselines, ratios; rust path)")
     e.set_defaults(func=cmd_evaluate)
     from .bench import add_parser as add_bench_parser
 

@@ -6,7 +6,8 @@
   state and step index from the environment and return rest lengths in metres, so use them
   with ``action_mode="metres"``.
 * :class:`SB3Policy`: a saved stable-baselines3 model (with its ``vecnormalize.pkl``), in the
-  environment's action units (normalised by default).
+  environment's action units (normalised by default), evaluated in Rust
+  (:mod:`ultraspine.learned`) or, for networks that path does not cover, by torch.
 """
 
 from __future__ import annotations
@@ -45,43 +46,130 @@ class ControllerPolicy:
 
 
 class SB3Policy:
-    """A saved SB3 model (``ppo_*.zip`` / ``sac_*.zip``, with the ``vecnormalize.pkl`` beside
-    it if any) as ``act(obs)``, deterministic, in the environment's action units (normalised
-    for the shipped models)."""
+    """A saved SB3 model (``ppo_*.zip`` / ``sac_*.zip`` / ``td3_*.zip``, with the
+    ``vecnormalize.pkl`` beside it if any) as ``act(obs)``, deterministic, in the environment's
+    action units (normalised for the shipped models).
 
-    def __init__(self, path: str | Path):
-        import pickle
+    ``inference``: ``"auto"`` (default) evaluates the network in Rust
+    (:class:`ultraspine._core.MlpPolicy`, the same bits on every CPU; see
+    :mod:`ultraspine.learned`) when it is a plain MLP and falls back to torch otherwise;
+    ``"rust"`` refuses a network the Rust path does not cover; ``"torch"`` uses SB3's own
+    ``predict``. The Rust path reads the export beside the model (``NAME.mlp.npz``) when it
+    matches the model and normaliser files, without importing torch, and otherwise exports it
+    there once (through torch; kept in memory if the folder is read-only).
 
-        from stable_baselines3 import PPO, SAC
+    Attributes: ``inference`` (the path that runs, ``"rust"`` or ``"torch"``),
+    ``fallback_reason`` (why torch runs under ``"auto"``, else None), ``native`` (the
+    ``_core.MlpPolicy``, or None), ``normalizer_path`` (or None), ``observation_shape``,
+    ``action_shape``.
+    """
+
+    _ALGOS = ("PPO", "SAC", "TD3", "A2C")
+
+    def __init__(self, path: str | Path, inference: str = "auto"):
+        from . import learned
 
         path = Path(path)
+        if inference not in learned.INFERENCE:
+            raise ValueError(f"inference must be one of {', '.join(learned.INFERENCE)}, got {inference!r}")
         if not path.is_file():
             raise FileNotFoundError(f"no stable-baselines3 model at {path}")
-        # The algorithm the file name says (ppo_*/sac_* from `ultraspine train`) first, then the
-        # other one.
-        first, second = (SAC, PPO) if path.name.startswith("sac") else (PPO, SAC)
-        try:
-            self.model = first.load(path, device="cpu")
-        except Exception as e:  # SB3 raises zipfile/KeyError/ValueError for foreign files
-            try:
-                self.model = second.load(path, device="cpu")
-            except Exception:
-                raise ValueError(f"{path} is not a stable-baselines3 PPO or SAC model: {e}") from e
-        self._normalizer = None
+        self.name = f"sb3:{path}"
+        self.path = path
         stats = path.parent / "vecnormalize.pkl"
-        if stats.exists():
-            with open(stats, "rb") as f:
+        self.normalizer_path: Path | None = stats if stats.exists() else None
+        self.native = None
+        self.fallback_reason: str | None = None
+        self.model = None
+        self._normalizer = None
+        if inference != "torch":
+            self.native = self._native(path, inference == "rust")
+        if self.native is None:
+            self._load_torch(path)
+        self.inference = "rust" if self.native is not None else "torch"
+        if self.native is not None:
+            self.observation_shape = (self.native.observation_dim,)
+            self.action_shape = (self.native.action_dim,)
+        else:
+            #: Shapes the model was trained with.
+            self.observation_shape = tuple(self.model.observation_space.shape)
+            self.action_shape = tuple(self.model.action_space.shape)
+
+    def _native(self, path: Path, required: bool):
+        """The Rust policy from a current export, or made now; None (torch fallback) for an
+        architecture the Rust path does not cover, unless ``required``."""
+        from . import learned
+
+        export = learned.exported_path(path)
+        model_sha = learned.file_sha256(path)
+        norm_sha = learned.file_sha256(self.normalizer_path)
+        if export.is_file():
+            try:
+                native, header = learned.load_export(export, self.name)
+                if learned.is_current(header, model_sha, norm_sha):
+                    return native
+            except ValueError:
+                pass  # unreadable or of another format: made again below
+        self._load_torch(path)
+        try:
+            network = learned.sb3_network(self.model, str(path))
+            norm = learned.sb3_normalizer(self._normalizer)
+        except learned.UnsupportedArchitecture as e:
+            if required:
+                raise
+            self.fallback_reason = str(e)
+            return None
+        header = dict(source="stable-baselines3", model=path.name, model_sha256=model_sha,
+                      normalizer=None if self.normalizer_path is None else self.normalizer_path.name,
+                      normalizer_sha256=norm_sha)
+        try:
+            learned.save_export(export, network, norm, header)
+        except OSError:
+            pass  # a read-only folder: evaluate from memory
+        norm = norm or {}
+        return learned.build(network["layers"], network["activation"], network["output"], network["action_low"],
+                             network["action_high"], norm.get("obs_mean"), norm.get("obs_divisor"),
+                             norm.get("obs_clip"), self.name)
+
+    def _load_torch(self, path: Path) -> None:
+        """SB3's own model and the frozen ``VecNormalize`` (torch path, and for exporting)."""
+        if self.model is not None:
+            return
+        import pickle
+
+        import stable_baselines3 as sb3
+
+        # The algorithm the file name says (ppo_*/sac_*/td3_* from `ultraspine train`) first.
+        prefix = path.name.split("_", 1)[0].upper()
+        order = sorted(self._ALGOS, key=lambda a: a != prefix)
+        errors = []
+        for algo in order:
+            try:
+                self.model = getattr(sb3, algo).load(path, device="cpu")
+                break
+            except Exception as e:  # SB3 raises zipfile/KeyError/ValueError for foreign files
+                errors.append(f"{algo}: {e}")
+        else:
+            raise ValueError(f"{path} is not a stable-baselines3 {'/'.join(self._ALGOS)} model: {errors[0]}")
+        if self.normalizer_path is not None:
+            with open(self.normalizer_path, "rb") as f:
                 self._normalizer = pickle.load(f)
             self._normalizer.training = False
-        self.name = f"sb3:{path}"
-        #: Shapes the model was trained with.
-        self.observation_shape = tuple(self.model.observation_space.shape)
-        self.action_shape = tuple(self.model.action_space.shape)
 
     def reset(self, seed: int | None = None) -> None:
         pass
 
     def act(self, obs) -> np.ndarray:
+        if self.native is not None:
+            return self.native.act(obs)
+        if self._normalizer is not None:
+            obs = self._normalizer.normalize_obs(obs)
+        return self.model.predict(obs, deterministic=True)[0]
+
+    def torch_act(self, obs) -> np.ndarray:
+        """SB3's own deterministic ``predict`` (float32 through torch's math library), for
+        comparisons with the Rust path."""
+        self._load_torch(self.path)
         if self._normalizer is not None:
             obs = self._normalizer.normalize_obs(obs)
         return self.model.predict(obs, deterministic=True)[0]

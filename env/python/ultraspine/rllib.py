@@ -175,11 +175,19 @@ class RLlibPolicy:
     (normalised) units, as :class:`ultraspine.policies.SB3Policy`.
 
     Attributes: ``name`` (``"rllib:PATH"``), ``checkpoint`` (the resolved directory),
-    ``module`` (the torch RLModule), ``observation_space`` (the env's, before the filter) and
-    ``action_space``.
+    ``module`` (the torch RLModule), ``observation_space`` (the env's, before the filter),
+    ``action_space``, ``inference`` (``"rust"``: the module and filter evaluated by
+    :class:`ultraspine._core.MlpPolicy`, the same bits on every CPU; ``"torch"``: the module
+    itself), ``native`` and ``fallback_reason`` (as :class:`ultraspine.policies.SB3Policy`).
+    ``inference="auto"`` (default) takes the Rust path for the default MLP module, ``"rust"``
+    requires it, ``"torch"`` forces torch.
     """
 
-    def __init__(self, path: str | Path, module_id: str | None = None):
+    def __init__(self, path: str | Path, module_id: str | None = None, inference: str = "auto"):
+        from . import learned
+
+        if inference not in learned.INFERENCE:
+            raise ValueError(f"inference must be one of {', '.join(learned.INFERENCE)}, got {inference!r}")
         ckpt = checkpoint_dir(path)
         require_ray()
         from ray.rllib.core import DEFAULT_MODULE_ID, Columns
@@ -205,6 +213,36 @@ class RLlibPolicy:
             self._filter = self._load_filter(connector_path)
         self.checkpoint = ckpt
         self.name = f"rllib:{path}"
+        self.native = None
+        self.fallback_reason: str | None = None
+        if inference != "torch":
+            self.native = self._native(inference == "rust")
+        self.inference = "rust" if self.native is not None else "torch"
+
+    def _native(self, required: bool):
+        """The module as a Rust ``MlpPolicy`` (with the filter folded into its normaliser), or
+        None (torch fallback) for an architecture the Rust path does not cover."""
+        from ray.rllib.utils.numpy import SMALL_NUMBER
+
+        from . import learned
+
+        try:
+            net = learned.rllib_network(self.module, str(self.checkpoint))
+        except learned.UnsupportedArchitecture as e:
+            if required:
+                raise
+            self.fallback_reason = str(e)
+            return None
+        mean = divisor = clip = None
+        if self._filter is not None:
+            f_mean, f_std, f_clip = self._filter
+            dim = self.observation_space.shape[0]
+            # As `normalize`: x − mean (if de-meaned), / (std + SMALL_NUMBER) (if de-stded).
+            mean = np.zeros(dim) if f_mean is None else np.asarray(f_mean, np.float64)
+            divisor = np.ones(dim) if f_std is None else np.asarray(f_std, np.float64) + SMALL_NUMBER
+            clip = float(f_clip) if f_clip else None
+        return learned.build(net["layers"], net["activation"], net["output"], net["action_low"], net["action_high"],
+                             mean, divisor, clip, self.name)
 
     def _load_filter(self, connector_path: Path):
         """(mean, std, clip) of the checkpoint's MeanStdFilter, or None if it has none; sets
@@ -253,7 +291,14 @@ class RLlibPolicy:
 
     def act(self, obs) -> np.ndarray:
         """The deterministic action for one observation (shape ``(obs_dim,)`` →
-        ``(act_dim,)``) or a batch (``(n, obs_dim)`` → ``(n, act_dim)``)."""
+        ``(act_dim,)``) or a batch (``(n, obs_dim)`` → ``(n, act_dim)``): through the Rust
+        path when ``inference == "rust"``, else torch (:meth:`torch_act`)."""
+        if self.native is not None:
+            return self.native.act(obs)
+        return self.torch_act(obs)
+
+    def torch_act(self, obs) -> np.ndarray:
+        """RLlib's own explore=False path through torch (float32, CPU-dependent rounding)."""
         import torch
         from ray.rllib.utils.spaces.space_utils import unsquash_action
 
@@ -501,12 +546,9 @@ def train(
         f"--n-envs {envs_per_runner} --seed {seed} --out {out}",
     }
     if evaluate:
-        from .cli import controller_errors, evaluate_policy_errors, feedforward_errors
+        from .cli import shipped_result
 
-        policy = RLlibPolicy(ckpt)
-        result["policy"] = evaluate_policy_errors(policy.act, task)
-        result["feedforward"] = feedforward_errors(task)
-        result["reference-mpc"] = controller_errors("reference-mpc", task)
+        result.update(shipped_result(f"rllib:{ckpt}", task))
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
     return result
 
