@@ -7,7 +7,7 @@
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
 use crate::ffi::{c_string, guard, in_slice, out_slice, text};
-use crate::instance::{Instance, Logger, Snapshot, Status, mask};
+use crate::instance::{Instance, Logger, Status, mask};
 
 /// fmi2Component.
 pub type fmi2Component = *mut c_void;
@@ -190,7 +190,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             }
             return std::ptr::null_mut();
         }
-        match Instance::with_interface(&guid, &name, logger, loggingOn != 0, fmuType == 0) {
+        match Instance::with_interface("fmi2Instantiate", &guid, &name, logger, loggingOn != 0, fmuType == 0) {
             Some(inst) => Box::into_raw(Box::new(Fmi2Instance { inst })) as fmi2Component,
             None => std::ptr::null_mut(),
         }
@@ -253,7 +253,11 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         if let Err(s) = inst.check_phase("fmi2SetupExperiment", mask::INSTANTIATED) {
             return code(s);
         }
-        status_of(inst.setup_experiment(startTime, (stopTimeDefined != 0).then_some(stopTime)))
+        status_of(inst.setup_experiment(
+            "fmi2SetupExperiment",
+            startTime,
+            (stopTimeDefined != 0).then_some(stopTime),
+        ))
     })
 }
 
@@ -283,7 +287,7 @@ pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     guard_instance(c, || {
-        inst!(c).reset();
+        inst!(c).reset("fmi2Reset");
         FMI2_OK
     })
 }
@@ -440,58 +444,62 @@ pub unsafe extern "C" fn fmi2SetString(
     })
 }
 
-/// fmi2GetFMUstate: a new snapshot, or overwrite the one `*state` points to.
+/// fmi2GetFMUstate: a new state, or overwrite the one `*state` points to (one of this
+/// instance's: every state lives in the instance's registry until freed, or until
+/// fmi2FreeInstance frees it with the instance).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     guard_instance(c, || {
         let inst = inst!(c);
+        let f = "fmi2GetFMUstate";
         // SAFETY: null or a writable pointer from the importer.
-        let slot = arg!(inst, "fmi2GetFMUstate", unsafe { state.as_mut() }, "FMUstate");
-        if let Err(s) = inst.check_phase("fmi2GetFMUstate", mask::FMU_STATE) {
+        let slot = arg!(inst, f, unsafe { state.as_mut() }, "FMUstate");
+        if let Err(s) = inst.check_phase(f, mask::FMU_STATE) {
             return code(s);
         }
-        // SAFETY: null or a snapshot this library allocated.
-        match unsafe { (*slot as *mut Snapshot).as_mut() } {
-            Some(existing) => inst.snapshot_into(existing),
-            None => *slot = Box::into_raw(Box::new(inst.snapshot())) as fmi2FMUstate,
+        match inst.get_fmu_state(f, *slot as usize) {
+            Ok(h) => {
+                *slot = h as fmi2FMUstate;
+                FMI2_OK
+            }
+            Err(s) => code(s),
         }
-        FMI2_OK
     })
 }
 
-/// fmi2SetFMUstate.
+/// fmi2SetFMUstate: the state's simulator and phase (a fresh instance continues from it
+/// without further calls).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     guard_instance(c, || {
         let inst = inst!(c);
-        // SAFETY: null or a snapshot this library allocated.
-        let s = arg!(
-            inst,
-            "fmi2SetFMUstate",
-            unsafe { (state as *const Snapshot).as_ref() },
-            "FMUstate"
-        );
-        if let Err(st) = inst.check_phase("fmi2SetFMUstate", mask::FMU_STATE) {
-            return code(st);
+        let f = "fmi2SetFMUstate";
+        if state.is_null() {
+            return code(inst.error(&format!("{f}: FMUstate is NULL")));
         }
-        status_of(inst.restore("fmi2SetFMUstate", s))
+        if let Err(s) = inst.check_phase(f, mask::FMU_STATE) {
+            return code(s);
+        }
+        status_of(inst.set_fmu_state(f, state as usize))
     })
 }
 
-/// fmi2FreeFMUstate.
+/// fmi2FreeFMUstate (NULL or `*state` NULL: nothing to do).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     guard_instance(c, || {
-        let _ = inst!(c);
+        let inst = inst!(c);
         // SAFETY: null or a writable pointer from the importer.
-        if let Some(slot) = unsafe { state.as_mut() }
-            && !slot.is_null()
-        {
-            // SAFETY: a snapshot this library allocated, freed once.
-            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
-            *slot = std::ptr::null_mut();
+        let Some(slot) = (unsafe { state.as_mut() }) else {
+            return FMI2_OK;
+        };
+        match inst.free_fmu_state("fmi2FreeFMUstate", *slot as usize) {
+            Ok(()) => {
+                *slot = std::ptr::null_mut();
+                FMI2_OK
+            }
+            Err(s) => code(s),
         }
-        FMI2_OK
     })
 }
 
@@ -505,11 +513,12 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     guard_instance(c, || {
         let inst = inst!(c);
         let f = "fmi2SerializedFMUstateSize";
-        // SAFETY: null or a snapshot this library allocated.
-        let s = arg!(inst, f, unsafe { (state as *const Snapshot).as_ref() }, "FMUstate");
         // SAFETY: null or writable.
         let out = arg!(inst, f, unsafe { size.as_mut() }, "size");
-        *out = Instance::serialize(s).len();
+        match inst.serialize_fmu_state(f, state as usize) {
+            Ok(b) => *out = b.len(),
+            Err(s) => return code(s),
+        }
         FMI2_OK
     })
 }
@@ -525,9 +534,10 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     guard_instance(c, || {
         let inst = inst!(c);
         let f = "fmi2SerializeFMUstate";
-        // SAFETY: null or a snapshot this library allocated.
-        let s = arg!(inst, f, unsafe { (state as *const Snapshot).as_ref() }, "FMUstate");
-        let bytes = Instance::serialize(s);
+        let bytes = match inst.serialize_fmu_state(f, state as usize) {
+            Ok(b) => b,
+            Err(s) => return code(s),
+        };
         if size < bytes.len() {
             return code(inst.error(&format!(
                 "{f}: size = {size} is smaller than the state ({} bytes)",
@@ -566,16 +576,13 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         );
         // SAFETY: null or writable.
         let slot = arg!(inst, f, unsafe { state.as_mut() }, "FMUstate");
-        let snap = match inst.deserialize(f, bytes) {
-            Ok(s) => s,
-            Err(s) => return code(s),
-        };
-        // SAFETY: null or a snapshot this library allocated.
-        match unsafe { (*slot as *mut Snapshot).as_mut() } {
-            Some(existing) => *existing = snap,
-            None => *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate,
+        match inst.deserialize_fmu_state(f, bytes, *slot as usize) {
+            Ok(h) => {
+                *slot = h as fmi2FMUstate;
+                FMI2_OK
+            }
+            Err(s) => code(s),
         }
-        FMI2_OK
     })
 }
 
@@ -668,13 +675,40 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     })
 }
 
-/// fmi2GetStatus.
+/// The status kinds of fmi2StatusKind, by name (for messages).
+fn status_kind_name(s: c_int) -> String {
+    match s {
+        0 => "fmi2DoStepStatus".into(),
+        1 => "fmi2PendingStatus".into(),
+        2 => "fmi2LastSuccessfulTime".into(),
+        3 => "fmi2Terminated".into(),
+        s => format!("{s} (not an fmi2StatusKind)"),
+    }
+}
+
+/// Discard for a status kind the function does not provide, with a message saying which
+/// kinds it does (a Discard without a message leaves the importer guessing).
+fn unsupported_status(inst: &Instance, f: &str, s: c_int, supported: &str) -> fmi2Status {
+    inst.log(
+        Status::Discard,
+        "logStatusWarning",
+        &format!(
+            "{f}: status kind {} is not provided by this function ({supported})",
+            status_kind_name(s)
+        ),
+    );
+    FMI2_DISCARD
+}
+
+/// fmi2GetStatus (fmi2DoStepStatus: the last step's status; steps are synchronous, so
+/// fmi2PendingStatus never applies).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut fmi2Status) -> fmi2Status {
     guard_instance(c, || {
         let inst = inst!(c);
+        let f = "fmi2GetStatus";
         // SAFETY: null or writable.
-        let out = arg!(inst, "fmi2GetStatus", unsafe { value.as_mut() }, "value");
+        let out = arg!(inst, f, unsafe { value.as_mut() }, "value");
         if s == 0 {
             *out = if inst.last_step_discarded() {
                 FMI2_DISCARD
@@ -683,7 +717,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut f
             };
             FMI2_OK
         } else {
-            FMI2_DISCARD
+            unsupported_status(inst, f, s, "only fmi2DoStepStatus")
         }
     })
 }
@@ -693,13 +727,14 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut f
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *mut fmi2Real) -> fmi2Status {
     guard_instance(c, || {
         let inst = inst!(c);
+        let f = "fmi2GetRealStatus";
         // SAFETY: null or writable.
-        let out = arg!(inst, "fmi2GetRealStatus", unsafe { value.as_mut() }, "value");
+        let out = arg!(inst, f, unsafe { value.as_mut() }, "value");
         if s == 2 {
             *out = inst.time();
             FMI2_OK
         } else {
-            FMI2_DISCARD
+            unsupported_status(inst, f, s, "only fmi2LastSuccessfulTime")
         }
     })
 }
@@ -707,10 +742,10 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *m
 /// fmi2GetIntegerStatus: no integer status.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, value: *mut fmi2Integer) -> fmi2Status {
-    let _ = (s, value);
+    let _ = value;
     guard_instance(c, || {
-        let _ = inst!(c);
-        FMI2_DISCARD
+        let inst = inst!(c);
+        unsupported_status(inst, "fmi2GetIntegerStatus", s, "the FMU has no integer status")
     })
 }
 
@@ -719,24 +754,30 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, value:
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: c_int, value: *mut fmi2Boolean) -> fmi2Status {
     guard_instance(c, || {
         let inst = inst!(c);
+        let f = "fmi2GetBooleanStatus";
         // SAFETY: null or writable.
-        let out = arg!(inst, "fmi2GetBooleanStatus", unsafe { value.as_mut() }, "value");
+        let out = arg!(inst, f, unsafe { value.as_mut() }, "value");
         if s == 3 {
             *out = 0;
             FMI2_OK
         } else {
-            FMI2_DISCARD
+            unsupported_status(inst, f, s, "only fmi2Terminated")
         }
     })
 }
 
-/// fmi2GetStringStatus: no string status.
+/// fmi2GetStringStatus: no string status (fmi2PendingStatus never applies).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: c_int, value: *mut fmi2String) -> fmi2Status {
-    let _ = (s, value);
+    let _ = value;
     guard_instance(c, || {
-        let _ = inst!(c);
-        FMI2_DISCARD
+        let inst = inst!(c);
+        unsupported_status(
+            inst,
+            "fmi2GetStringStatus",
+            s,
+            "steps are synchronous, there is no pending-step text",
+        )
     })
 }
 

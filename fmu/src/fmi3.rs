@@ -8,7 +8,7 @@
 use std::ffi::{c_char, c_void};
 
 use crate::ffi::{c_string, guard, in_slice, out_slice, text};
-use crate::instance::{Instance, Logger, Snapshot, Status, mask};
+use crate::instance::{Instance, Logger, Status, mask};
 
 /// fmi3Instance.
 pub type fmi3Instance = *mut c_void;
@@ -187,7 +187,7 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
         // SAFETY: NUL-terminated strings or null.
         let (name, token) = unsafe { (text(instanceName), text(instantiationToken)) };
         let logger = logger_for(logMessage, instanceEnvironment);
-        match Instance::with_interface(&token, &name, logger, loggingOn, true) {
+        match Instance::with_interface("fmi3InstantiateModelExchange", &token, &name, logger, loggingOn, true) {
             Some(inst) => Box::into_raw(Box::new(Fmi3Instance { inst })) as fmi3Instance,
             None => std::ptr::null_mut(),
         }
@@ -270,7 +270,14 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         }
         // SAFETY: NUL-terminated strings or null.
         let (name, token) = unsafe { (text(instanceName), text(instantiationToken)) };
-        match Instance::new(&token, &name, logger_for(logMessage, instanceEnvironment), loggingOn) {
+        match Instance::with_interface(
+            "fmi3InstantiateCoSimulation",
+            &token,
+            &name,
+            logger_for(logMessage, instanceEnvironment),
+            loggingOn,
+            false,
+        ) {
             Some(inst) => Box::into_raw(Box::new(Fmi3Instance { inst })) as fmi3Instance,
             None => std::ptr::null_mut(),
         }
@@ -305,7 +312,7 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
         if let Err(s) = inst.check_phase(f, mask::INSTANTIATED) {
             return code(s);
         }
-        if let Err(s) = inst.setup_experiment(startTime, stopTimeDefined.then_some(stopTime)) {
+        if let Err(s) = inst.setup_experiment(f, startTime, stopTimeDefined.then_some(stopTime)) {
             return code(s);
         }
         status_of(inst.enter_initialization(f))
@@ -330,7 +337,7 @@ pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     guard_instance(instance, || {
-        inst!(instance).reset();
+        inst!(instance).reset("fmi3Reset");
         FMI3_OK
     })
 }
@@ -775,58 +782,62 @@ unsupported!(
     activationTime: f64
 );
 
-/// fmi3GetFMUState.
+/// fmi3GetFMUState: a new state, or overwrite the one `*FMUState` points to (one of this
+/// instance's: every state lives in the instance's registry until freed, or until
+/// fmi3FreeInstance frees it with the instance).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     guard_instance(instance, || {
         let inst = inst!(instance);
-        // SAFETY: null or writable.
-        let slot = arg!(inst, "fmi3GetFMUState", unsafe { FMUState.as_mut() }, "FMUState");
-        if let Err(s) = inst.check_phase("fmi3GetFMUState", mask::FMU_STATE) {
+        let f = "fmi3GetFMUState";
+        // SAFETY: null or a writable pointer from the importer.
+        let slot = arg!(inst, f, unsafe { FMUState.as_mut() }, "FMUState");
+        if let Err(s) = inst.check_phase(f, mask::FMU_STATE) {
             return code(s);
         }
-        // SAFETY: null or a snapshot this library allocated.
-        match unsafe { (*slot as *mut Snapshot).as_mut() } {
-            Some(existing) => inst.snapshot_into(existing),
-            None => *slot = Box::into_raw(Box::new(inst.snapshot())) as fmi3FMUState,
+        match inst.get_fmu_state(f, *slot as usize) {
+            Ok(h) => {
+                *slot = h as fmi3FMUState;
+                FMI3_OK
+            }
+            Err(s) => code(s),
         }
-        FMI3_OK
     })
 }
 
-/// fmi3SetFMUState.
+/// fmi3SetFMUState: the state's simulator and phase (a fresh instance continues from it
+/// without further calls).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
     guard_instance(instance, || {
         let inst = inst!(instance);
-        // SAFETY: null or a snapshot this library allocated.
-        let s = arg!(
-            inst,
-            "fmi3SetFMUState",
-            unsafe { (FMUState as *const Snapshot).as_ref() },
-            "FMUState"
-        );
-        if let Err(st) = inst.check_phase("fmi3SetFMUState", mask::FMU_STATE) {
-            return code(st);
+        let f = "fmi3SetFMUState";
+        if FMUState.is_null() {
+            return code(inst.error(&format!("{f}: FMUState is NULL")));
         }
-        status_of(inst.restore("fmi3SetFMUState", s))
+        if let Err(s) = inst.check_phase(f, mask::FMU_STATE) {
+            return code(s);
+        }
+        status_of(inst.set_fmu_state(f, FMUState as usize))
     })
 }
 
-/// fmi3FreeFMUState.
+/// fmi3FreeFMUState (NULL or `*FMUState` NULL: nothing to do).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     guard_instance(instance, || {
-        let _ = inst!(instance);
-        // SAFETY: null or writable.
-        if let Some(slot) = unsafe { FMUState.as_mut() }
-            && !slot.is_null()
-        {
-            // SAFETY: a snapshot this library allocated, freed once.
-            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
-            *slot = std::ptr::null_mut();
+        let inst = inst!(instance);
+        // SAFETY: null or a writable pointer from the importer.
+        let Some(slot) = (unsafe { FMUState.as_mut() }) else {
+            return FMI3_OK;
+        };
+        match inst.free_fmu_state("fmi3FreeFMUState", *slot as usize) {
+            Ok(()) => {
+                *slot = std::ptr::null_mut();
+                FMI3_OK
+            }
+            Err(s) => code(s),
         }
-        FMI3_OK
     })
 }
 
@@ -840,11 +851,12 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     guard_instance(instance, || {
         let inst = inst!(instance);
         let f = "fmi3SerializedFMUStateSize";
-        // SAFETY: null or a snapshot this library allocated.
-        let s = arg!(inst, f, unsafe { (FMUState as *const Snapshot).as_ref() }, "FMUState");
         // SAFETY: null or writable.
         let out = arg!(inst, f, unsafe { size.as_mut() }, "size");
-        *out = Instance::serialize(s).len();
+        match inst.serialize_fmu_state(f, FMUState as usize) {
+            Ok(b) => *out = b.len(),
+            Err(s) => return code(s),
+        }
         FMI3_OK
     })
 }
@@ -860,9 +872,10 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     guard_instance(instance, || {
         let inst = inst!(instance);
         let f = "fmi3SerializeFMUState";
-        // SAFETY: null or a snapshot this library allocated.
-        let s = arg!(inst, f, unsafe { (FMUState as *const Snapshot).as_ref() }, "FMUState");
-        let bytes = Instance::serialize(s);
+        let bytes = match inst.serialize_fmu_state(f, FMUState as usize) {
+            Ok(b) => b,
+            Err(s) => return code(s),
+        };
         if size < bytes.len() {
             return code(inst.error(&format!(
                 "{f}: size = {size} is smaller than the state ({} bytes)",
@@ -891,16 +904,13 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
         let bytes = arg!(inst, f, unsafe { in_slice(serializedState, size) }, "serializedState");
         // SAFETY: null or writable.
         let slot = arg!(inst, f, unsafe { FMUState.as_mut() }, "FMUState");
-        let snap = match inst.deserialize(f, bytes) {
-            Ok(s) => s,
-            Err(s) => return code(s),
-        };
-        // SAFETY: null or a snapshot this library allocated.
-        match unsafe { (*slot as *mut Snapshot).as_mut() } {
-            Some(existing) => *existing = snap,
-            None => *slot = Box::into_raw(Box::new(snap)) as fmi3FMUState,
+        match inst.deserialize_fmu_state(f, bytes, *slot as usize) {
+            Ok(h) => {
+                *slot = h as fmi3FMUState;
+                FMI3_OK
+            }
+            Err(s) => code(s),
         }
-        FMI3_OK
     })
 }
 
@@ -922,7 +932,7 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
         let f = "fmi3GetDirectionalDerivative";
         if nSeed != nKnowns || nSensitivity != nUnknowns {
             return code(inst.error(&format!(
-                "{f}: nSeed = {nSeed} must equal nKnowns = {nKnowns} and nSensitivity = {nSensitivity} nUnknowns = {nUnknowns}"
+                "{f}: nSeed = {nSeed} must equal nKnowns = {nKnowns} and nSensitivity = {nSensitivity} must equal nUnknowns = {nUnknowns}"
             )));
         }
         // SAFETY: counts per the FMI contract.
@@ -956,7 +966,7 @@ pub unsafe extern "C" fn fmi3GetAdjointDerivative(
         let f = "fmi3GetAdjointDerivative";
         if nSeed != nUnknowns || nSensitivity != nKnowns {
             return code(inst.error(&format!(
-                "{f}: nSeed = {nSeed} must equal nUnknowns = {nUnknowns} and nSensitivity = {nSensitivity} nKnowns = {nKnowns}"
+                "{f}: nSeed = {nSeed} must equal nUnknowns = {nUnknowns} and nSensitivity = {nSensitivity} must equal nKnowns = {nKnowns}"
             )));
         }
         // SAFETY: counts per the FMI contract.

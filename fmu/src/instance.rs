@@ -5,7 +5,12 @@
 
 use ultraspine_core::{Dual, Spine, SpineError, SpineParams};
 
-use crate::vars::{Causality, Kind, ModelId, Variability, integrator_code, integrator_from_code, variables};
+use std::collections::HashMap;
+
+use crate::vars::{
+    Causality, DEFAULT_MAX_STEPS, Kind, MAX_TOTAL_STEPS, MIN_INTERNAL_STEP, ModelId, Variability, integrator_code,
+    integrator_from_code, variables,
+};
 
 /// Status of a call, ordered by severity (FMI's order).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -38,6 +43,33 @@ pub enum Phase {
     Event = 16,
     /// Model Exchange: continuous-time mode.
     ContinuousTime = 32,
+}
+
+impl Phase {
+    /// The phase's code in the serialized state (`serial.rs`); stable across versions.
+    pub fn code(self) -> u8 {
+        match self {
+            Phase::Instantiated => 0,
+            Phase::Initialization => 1,
+            Phase::Step => 2,
+            Phase::Terminated => 3,
+            Phase::Event => 4,
+            Phase::ContinuousTime => 5,
+        }
+    }
+
+    /// The phase of a serialized code.
+    pub fn from_code(code: u8) -> Option<Phase> {
+        Some(match code {
+            0 => Phase::Instantiated,
+            1 => Phase::Initialization,
+            2 => Phase::Step,
+            3 => Phase::Terminated,
+            4 => Phase::Event,
+            5 => Phase::ContinuousTime,
+            _ => return None,
+        })
+    }
 }
 
 /// Allowed-phase masks.
@@ -100,6 +132,8 @@ pub struct Config {
     pub noise: bool,
     /// Disturbance seed (>= 0).
     pub noise_seed: i32,
+    /// `max_internal_steps_per_communication_step` (>= 1).
+    pub max_steps: i32,
     /// Initial state.
     pub initial_state: Vec<f64>,
 }
@@ -118,6 +152,7 @@ impl Config {
             integrator: integrator_code(p.integrator),
             noise: p.noise.enabled,
             noise_seed: p.noise.seed as i32,
+            max_steps: DEFAULT_MAX_STEPS,
             initial_state: model.start_state(),
         }
     }
@@ -138,6 +173,20 @@ impl Config {
         })?;
         if self.noise_seed < 0 {
             return Err(format!("noise_seed = {}: must be >= 0", self.noise_seed));
+        }
+        if self.max_steps < 1 {
+            return Err(format!(
+                "max_internal_steps_per_communication_step = {}: must be >= 1",
+                self.max_steps
+            ));
+        }
+        // NaN is refused by the core's validate() below (as "not finite"), +inf too.
+        if self.internal_step < MIN_INTERNAL_STEP {
+            return Err(format!(
+                "internal_step = {}: must be >= {MIN_INTERNAL_STEP:e} s (the documented floor: below it a \
+                 second of simulated time needs more than 10^9 internal steps)",
+                self.internal_step
+            ));
         }
         p.stiffness = self.stiffness;
         p.damping = self.damping;
@@ -184,6 +233,36 @@ fn input_error(e: SpineError) -> String {
         ),
         e => e.to_string(),
     }
+}
+
+/// The setter's rule for one rest length (`SetReal`/`SetFloat64` and deserialization share it):
+/// finite always, and > 0 in the physical variant.
+fn check_rest_length(kind: Kind, v: f64, variant: i32) -> Result<(), String> {
+    if !v.is_finite() {
+        Err(format!("{} = {v}: not finite", kind.name()))
+    } else if variant == 0 && v <= 0.0 {
+        Err(format!(
+            "{} = {v}: must be > 0 in the physical variant (variant = 0)",
+            kind.name()
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// The rule of setupExperiment / enterInitializationMode for the start and stop time.
+fn check_experiment(start_time: f64, stop_time: Option<f64>) -> Result<(), String> {
+    if !start_time.is_finite() {
+        return Err(format!("startTime = {start_time}: not finite"));
+    }
+    if let Some(t) = stop_time
+        && !(t.is_finite() && t >= start_time)
+    {
+        return Err(format!(
+            "stopTime = {t}: must be finite and >= startTime = {start_time}"
+        ));
+    }
+    Ok(())
 }
 
 /// Everything an FMU state holds.
@@ -243,12 +322,19 @@ impl Sim {
     }
 }
 
-/// An opaque FMU state (what `GetFMUState` hands out).
+/// An opaque FMU state (what `GetFMUState` hands out): the simulator and the phase, so that
+/// restoring it continues exactly where it was taken (FMI 3.0.2 §2.2.6.4: "without additional
+/// FMI C-API calls").
 #[derive(Clone, Debug)]
 pub struct Snapshot {
     model: ModelId,
     sim: Sim,
+    phase: Phase,
 }
+
+/// The handle of an FMU state as the importer sees it: the address of the boxed [`Snapshot`]
+/// in its instance's registry.
+pub type StateHandle = usize;
 
 /// One FMU instance.
 pub struct Instance {
@@ -274,6 +360,14 @@ pub struct Instance {
     /// Set when a panic was caught inside a call: the data may be inconsistent, so every
     /// further call but FreeInstance is refused.
     poisoned: bool,
+    /// Every FMU state this instance handed out and the importer has not freed, by handle.
+    /// FreeInstance drops them with the instance: the standard forbids FreeFMUState after
+    /// FreeInstance, so an importer that still holds states at that point cannot free them
+    /// (before issue 14 they leaked). Handles not in here are refused, never dereferenced.
+    states: HashMap<StateHandle, Box<Snapshot>>,
+    /// Whether a rounded communication step was already reported since the last
+    /// initialization (the Warning is logged once per run, not on every step).
+    rounding_reported: bool,
 }
 
 /// The result of a call that failed: the status and the message already logged.
@@ -283,11 +377,13 @@ impl Instance {
     /// A new instance of the model whose token is `token`; `None` (after logging why) if the
     /// token is wrong or empty.
     pub fn new(token: &str, name: &str, logger: Option<Logger>, logging_on: bool) -> Option<Instance> {
-        Self::with_interface(token, name, logger, logging_on, false)
+        Self::with_interface("instantiate", token, name, logger, logging_on, false)
     }
 
-    /// A new Co-Simulation (`model_exchange = false`) or Model Exchange instance.
+    /// A new Co-Simulation (`model_exchange = false`) or Model Exchange instance; `function`
+    /// (the FMI function called) prefixes the messages.
     pub fn with_interface(
+        function: &str,
         token: &str,
         name: &str,
         logger: Option<Logger>,
@@ -301,10 +397,10 @@ impl Instance {
         };
         let Some(model) = ModelId::from_token(token) else {
             if token.is_empty() {
-                log_err("missing GUID / instantiation token");
+                log_err(&format!("{function}: missing GUID / instantiation token"));
             } else {
                 log_err(&format!(
-                    "wrong GUID / instantiation token {token:?}: expected {:?} (UltraSpine2D) or {:?} (UltraSpine3D)",
+                    "{function}: wrong GUID / instantiation token {token:?}: expected {:?} (UltraSpine2D) or {:?} (UltraSpine3D)",
                     ModelId::Spine2D.token(),
                     ModelId::Spine3D.token()
                 ));
@@ -314,7 +410,7 @@ impl Instance {
         let sim = match Sim::fresh(model, Config::start(model), model.start_rest_lengths(), 0.0) {
             Ok(s) => s,
             Err(e) => {
-                log_err(&format!("the start values are not a valid model: {e}"));
+                log_err(&format!("{function}: the start values are not a valid model: {e}"));
                 return None;
             }
         };
@@ -336,8 +432,14 @@ impl Instance {
             nc,
             model_exchange,
             poisoned: false,
+            states: HashMap::new(),
+            rounding_reported: false,
         };
-        inst.log_event(&format!("instantiated {} ({})", model.identifier(), inst.name));
+        inst.log_event(&format!(
+            "{function}: instantiated {} ({})",
+            model.identifier(),
+            inst.name
+        ));
         Some(inst)
     }
 
@@ -432,20 +534,11 @@ impl Instance {
     }
 
     /// Record the start time (FMI 2 setupExperiment / FMI 3 enterInitializationMode).
-    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> CallResult<()> {
-        if !start_time.is_finite() {
-            return Err(self.error(&format!("startTime = {start_time}: not finite")));
-        }
-        if let Some(t) = stop_time
-            && !(t.is_finite() && t >= start_time)
-        {
-            return Err(self.error(&format!(
-                "stopTime = {t}: must be finite and >= startTime = {start_time}"
-            )));
-        }
+    pub fn setup_experiment(&mut self, function: &str, start_time: f64, stop_time: Option<f64>) -> CallResult<()> {
+        check_experiment(start_time, stop_time).map_err(|e| self.error(&format!("{function}: {e}")))?;
         let mut sim = match Sim::fresh(self.model, self.sim.cfg.clone(), self.sim.u.clone(), start_time) {
             Ok(s) => s,
-            Err(e) => return Err(self.error(&e)),
+            Err(e) => return Err(self.error(&format!("{function}: {e}"))),
         };
         sim.stop_time = stop_time;
         self.sim = sim;
@@ -467,11 +560,17 @@ impl Instance {
             return Err(self.error(&format!("{function}: {}", input_error(e))));
         }
         self.phase = if self.model_exchange { Phase::Event } else { Phase::Step };
-        self.log_event(&format!(
-            "initialized at t = {} with h = {} s",
-            self.time(),
-            self.sim.cfg.internal_step
-        ));
+        self.rounding_reported = false;
+        if self.model_exchange {
+            // The importer integrates: the internal step is not used.
+            self.log_event(&format!("{function}: initialized at t = {}", self.time()));
+        } else {
+            self.log_event(&format!(
+                "{function}: initialized at t = {} with h = {} s",
+                self.time(),
+                self.sim.cfg.internal_step
+            ));
+        }
         Ok(())
     }
 
@@ -483,12 +582,13 @@ impl Instance {
     }
 
     /// Reset to exactly the post-instantiation state.
-    pub fn reset(&mut self) {
+    pub fn reset(&mut self, function: &str) {
         self.sim.clone_from(&self.initial);
         self.phase = Phase::Instantiated;
         self.invalidate();
         self.last_step_discarded = false;
-        self.log_event("reset");
+        self.rounding_reported = false;
+        self.log_event(&format!("{function}: reset"));
     }
 
     fn invalidate(&mut self) {
@@ -541,8 +641,27 @@ impl Instance {
                 }
                 other => return Err(self.error(&format!("{function}: {} is not a Real variable", other.name()))),
             };
+            if !values[k].is_finite() {
+                return Err(self.not_finite(function, kind, values[k]));
+            }
         }
         Ok(())
+    }
+
+    /// A computed value that is not finite (an extreme state or input overflows the cable law):
+    /// Discard, as the standard has it for a model that cannot be evaluated at this point (an
+    /// importer's solver may retry with a smaller step or roll back with SetFMUState).
+    fn not_finite(&self, function: &str, kind: Kind, v: f64) -> Status {
+        self.log(
+            Status::Discard,
+            "logStatusWarning",
+            &format!(
+                "{function}: {} = {v} is not finite at t = {} (the state or inputs are out of the model's range)",
+                kind.name(),
+                self.time()
+            ),
+        );
+        Status::Discard
     }
 
     /// Get Integer (Int32) values.
@@ -553,6 +672,7 @@ impl Instance {
                 Kind::Variant => self.sim.cfg.variant,
                 Kind::Integrator => self.sim.cfg.integrator,
                 Kind::NoiseSeed => self.sim.cfg.noise_seed,
+                Kind::MaxSteps => self.sim.cfg.max_steps,
                 other => {
                     return Err(self.error(&format!("{function}: {} is not an Integer variable", other.name())));
                 }
@@ -643,14 +763,8 @@ impl Instance {
             let kind = self.decode(function, vr)?;
             if let Kind::RestLength(_) = kind {
                 self.check_settable(function, kind)?;
-                if !v.is_finite() || (self.sim.cfg.variant == 0 && v <= 0.0) {
-                    let why = if v.is_finite() {
-                        "must be > 0 in the physical variant (variant = 0)"
-                    } else {
-                        "not finite"
-                    };
-                    return Err(self.error(&format!("{function}: {} = {v}: {why}", kind.name())));
-                }
+                check_rest_length(kind, v, self.sim.cfg.variant)
+                    .map_err(|e| self.error(&format!("{function}: {e}")))?;
             } else {
                 inputs_only = false;
                 break;
@@ -676,12 +790,7 @@ impl Instance {
             }
             match kind {
                 Kind::RestLength(j) => {
-                    if cfg.variant == 0 && v <= 0.0 {
-                        return Err(self.error(&format!(
-                            "{function}: {} = {v}: must be > 0 in the physical variant (variant = 0)",
-                            kind.name()
-                        )));
-                    }
+                    check_rest_length(kind, v, cfg.variant).map_err(|e| self.error(&format!("{function}: {e}")))?;
                     u[j] = v;
                 }
                 _ => {
@@ -713,6 +822,7 @@ impl Instance {
                 Kind::Variant => cfg.variant = v,
                 Kind::Integrator => cfg.integrator = v,
                 Kind::NoiseSeed => cfg.noise_seed = v,
+                Kind::MaxSteps => cfg.max_steps = v,
                 other => {
                     return Err(self.error(&format!("{function}: {} is not an Integer variable", other.name())));
                 }
@@ -753,28 +863,71 @@ impl Instance {
 
     /// The number of internal steps a communication step from `t` of length `dt` takes: up to
     /// the internal-step grid point nearest `t + dt` (time is `t0 + n h`, never accumulated).
-    pub fn steps_for(&self, t: f64, dt: f64) -> CallResult<u64> {
+    /// Refused (Error, nothing done): a bad `dt`, a `t` more than h/2 off the FMU's time, an end
+    /// past a defined stop time, more internal steps than
+    /// `max_internal_steps_per_communication_step`. A step that is not a whole number of
+    /// internal steps is rounded to the grid and reported once per run with a Warning message
+    /// (the call still returns OK: the result is exact on the grid, see `fmu/README.md`).
+    pub fn steps_for(&mut self, function: &str, t: f64, dt: f64) -> CallResult<u64> {
         let h = self.sim.cfg.internal_step;
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(self.error(&format!("communicationStepSize = {dt}: must be finite and > 0")));
+            return Err(self.error(&format!(
+                "{function}: communicationStepSize = {dt}: must be finite and > 0"
+            )));
         }
         let now = self.time();
         if !t.is_finite() || (t - now).abs() > 0.5 * h * (1.0 + 1e-9) + 1e-12 * now.abs().max(1.0) {
             return Err(self.error(&format!(
-                "currentCommunicationPoint = {t} does not match the FMU time {now} (internal step h = {h} s)"
+                "{function}: currentCommunicationPoint = {t} does not match the FMU time {now} (internal step h = {h} s)"
             )));
         }
-        let target = ((t + dt - self.sim.start_time) / h).round();
-        if !(target.is_finite() && target < 9.0e15) {
-            return Err(self.error(&format!("communicationStepSize = {dt}: too many internal steps")));
+        let end = t + dt;
+        if let Some(stop) = self.sim.stop_time
+            // The tolerance absorbs a master's accumulated rounding of t, not a real overshoot.
+            && end - stop > 1e-9 * h + 1e-12 * stop.abs().max(1.0)
+        {
+            return Err(self.error(&format!(
+                "{function}: currentCommunicationPoint + communicationStepSize = {end} is past the stop time \
+                 {stop} (stopTimeDefined at initialization)"
+            )));
         }
-        Ok((target as u64).saturating_sub(self.sim.spine.steps()))
+        let exact = (end - self.sim.start_time) / h;
+        let target = exact.round();
+        if !(target.is_finite() && target <= MAX_TOTAL_STEPS as f64) {
+            return Err(self.error(&format!(
+                "{function}: communicationStepSize = {dt}: the end time {end} is beyond {MAX_TOTAL_STEPS} internal \
+                 steps of h = {h} s from the start (step counts must stay exact)"
+            )));
+        }
+        let n = (target as u64).saturating_sub(self.sim.spine.steps());
+        let max = self.sim.cfg.max_steps;
+        if n > max as u64 {
+            return Err(self.error(&format!(
+                "{function}: communicationStepSize = {dt} needs {n} internal steps of h = {h} s, more than \
+                 max_internal_steps_per_communication_step = {max} (split the step or raise the parameter)"
+            )));
+        }
+        // 1e-6 of an internal step: far above a master's floating-point error in t + dt, far
+        // below any intended fraction.
+        if (exact - target).abs() > 1e-6 && !self.rounding_reported {
+            self.rounding_reported = true;
+            let grid = self.sim.start_time + target * h;
+            self.log(
+                Status::Warning,
+                "logStatusWarning",
+                &format!(
+                    "{function}: the step to t = {end} is not a whole number of internal steps (h = {h} s): it \
+                     ends at the nearest grid point t = {grid}; further rounded steps of this run are not reported"
+                ),
+            );
+        }
+        Ok(n)
     }
 
     /// One communication step. A failing integration returns Discard with the state unchanged.
     pub fn do_step(&mut self, function: &str, t: f64, dt: f64) -> CallResult<()> {
         self.check_phase(function, mask::STEP)?;
-        let n = self.steps_for(t, dt)?;
+        let n = self.steps_for(function, t, dt)?;
         self.invalidate();
         match self.sim.spine.advance(&self.sim.u, n) {
             Ok(()) => {
@@ -875,6 +1028,9 @@ impl Instance {
         self.check_len(function, "nContinuousStates", out.len(), self.ns)?;
         let s = &self.sim.spine;
         s.model().derivative(s.state(), &self.sim.u, out);
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            return Err(self.not_finite(function, Kind::Derivative(i), out[i]));
+        }
         Ok(())
     }
 
@@ -898,33 +1054,178 @@ impl Instance {
         Ok(self.ns)
     }
 
-    /// Take a snapshot.
-    pub fn snapshot(&self) -> Snapshot {
-        Snapshot {
-            model: self.model,
-            sim: self.sim.clone(),
+    /// The number of FMU states this instance holds (handed out and not freed).
+    pub fn n_fmu_states(&self) -> usize {
+        self.states.len()
+    }
+
+    fn unknown_state(&self, function: &str, handle: StateHandle) -> Status {
+        self.error(&format!(
+            "{function}: FMUState {handle:#x} is not a state of this instance (already freed, or from another instance)"
+        ))
+    }
+
+    /// GetFMUState: a new state (`existing` = 0) or `existing` (one of this instance's)
+    /// overwritten in place, reusing its allocations.
+    pub fn get_fmu_state(&mut self, function: &str, existing: StateHandle) -> CallResult<StateHandle> {
+        if existing == 0 {
+            let snap = Box::new(Snapshot {
+                model: self.model,
+                sim: self.sim.clone(),
+                phase: self.phase,
+            });
+            let handle = &*snap as *const Snapshot as StateHandle;
+            self.states.insert(handle, snap);
+            return Ok(handle);
+        }
+        match self.states.get_mut(&existing) {
+            Some(s) => {
+                s.sim.clone_from(&self.sim);
+                s.phase = self.phase;
+                Ok(existing)
+            }
+            None => Err(self.unknown_state(function, existing)),
         }
     }
 
-    /// Overwrite a snapshot in place (reusing its allocations).
-    pub fn snapshot_into(&self, s: &mut Snapshot) {
-        s.model = self.model;
-        s.sim.clone_from(&self.sim);
+    /// Whether an instance of this interface can be in `phase` (a Co-Simulation state cannot
+    /// be restored into a Model Exchange instance in step mode, and the reverse).
+    fn phase_fits_interface(&self, function: &str, phase: Phase) -> Result<(), String> {
+        let fits = match phase {
+            Phase::Step => !self.model_exchange,
+            Phase::Event | Phase::ContinuousTime => self.model_exchange,
+            _ => true,
+        };
+        if fits {
+            Ok(())
+        } else {
+            Err(format!(
+                "{function}: the FMU state is in phase {phase:?}, which a {} instance does not have",
+                if self.model_exchange {
+                    "Model Exchange"
+                } else {
+                    "Co-Simulation"
+                }
+            ))
+        }
     }
 
-    /// Restore a snapshot (of the same model).
-    pub fn restore(&mut self, function: &str, s: &Snapshot) -> CallResult<()> {
-        if s.model != self.model {
-            return Err(self.error(&format!(
-                "{function}: the FMU state is of {}, this instance is {}",
-                s.model.identifier(),
-                self.model.identifier()
-            )));
+    /// SetFMUState: the simulator and the phase of the state (FMI 3.0.2 §2.2.6.4: the importer
+    /// continues "without additional FMI C-API calls", e.g. a fresh instance after
+    /// DeserializeFMUState goes straight on with doStep).
+    pub fn set_fmu_state(&mut self, function: &str, handle: StateHandle) -> CallResult<()> {
+        let Some(s) = self.states.get(&handle) else {
+            return Err(self.unknown_state(function, handle));
+        };
+        if let Err(e) = self.phase_fits_interface(function, s.phase) {
+            return Err(self.error(&e));
         }
         self.sim.clone_from(&s.sim);
+        self.phase = s.phase;
         self.invalidate();
         self.last_step_discarded = false;
+        self.log_event(&format!(
+            "{function}: restored an FMU state at t = {} ({:?})",
+            self.time(),
+            self.phase
+        ));
         Ok(())
+    }
+
+    /// FreeFMUState (a null handle is a no-op, as the standard allows).
+    pub fn free_fmu_state(&mut self, function: &str, handle: StateHandle) -> CallResult<()> {
+        if handle == 0 || self.states.remove(&handle).is_some() {
+            Ok(())
+        } else {
+            Err(self.unknown_state(function, handle))
+        }
+    }
+
+    /// The versioned byte form of one of this instance's states.
+    pub fn serialize_fmu_state(&self, function: &str, handle: StateHandle) -> CallResult<Vec<u8>> {
+        let Some(s) = self.states.get(&handle) else {
+            return Err(self.unknown_state(function, handle));
+        };
+        let (start_time, stop_time, steps, state, stream) = serial_access::parts(&s.sim);
+        Ok(crate::serial::encode(&crate::serial::Decoded {
+            model: s.model,
+            phase: s.phase,
+            cfg: s.sim.cfg.clone(),
+            u: s.sim.u.clone(),
+            start_time,
+            stop_time,
+            steps,
+            state: state.to_vec(),
+            stream_position: stream,
+        }))
+    }
+
+    /// DeserializeFMUState: parse and check (format, then every value as the setters and a
+    /// fresh instance check it), then store as a new state (`existing` = 0) or overwrite
+    /// `existing` if it is one of this instance's states. On error nothing changes.
+    pub fn deserialize_fmu_state(
+        &mut self,
+        function: &str,
+        bytes: &[u8],
+        existing: StateHandle,
+    ) -> CallResult<StateHandle> {
+        let snap = self
+            .decode_state(function, bytes)
+            .map_err(|e| self.error(&format!("{function}: {e}")))?;
+        // The standard has DeserializeFMUState construct a new state; reusing one of this
+        // instance's that the slot already names avoids an allocation. Anything else in the
+        // slot (NULL, or an importer's uninitialised pointer) is never dereferenced.
+        if let Some(s) = self.states.get_mut(&existing) {
+            *s.as_mut() = snap;
+            return Ok(existing);
+        }
+        let snap = Box::new(snap);
+        let handle = &*snap as *const Snapshot as StateHandle;
+        self.states.insert(handle, snap);
+        Ok(handle)
+    }
+
+    fn decode_state(&self, function: &str, bytes: &[u8]) -> Result<Snapshot, String> {
+        let d = crate::serial::decode(bytes, self.model)?;
+        let rejected = |e: String| format!("serialized state rejected: {e}");
+        check_experiment(d.start_time, d.stop_time).map_err(rejected)?;
+        for (j, &v) in d.u.iter().enumerate() {
+            check_rest_length(Kind::RestLength(j), v, d.cfg.variant).map_err(rejected)?;
+        }
+        self.phase_fits_interface(function, d.phase).map_err(rejected)?;
+        let h = d.cfg.internal_step;
+        let mut sim = Sim::fresh(self.model, d.cfg, d.u, d.start_time).map_err(rejected)?;
+        // The clock: as many steps as a run from startTime can take (exact in f64, within
+        // h/2 of a defined stop time, i.e. a grid point a doStep could have reached).
+        let n = d.steps;
+        let t = d.start_time + n as f64 * h;
+        if n > MAX_TOTAL_STEPS || !t.is_finite() {
+            return Err(rejected(format!(
+                "internal steps taken = {n}: time t0 + n h = {t} is out of range (at most {MAX_TOTAL_STEPS} steps)"
+            )));
+        }
+        if let Some(stop) = d.stop_time
+            && t - stop > 0.5 * h * (1.0 + 1e-9) + 1e-12 * stop.abs().max(1.0)
+        {
+            return Err(rejected(format!(
+                "internal steps taken = {n}: time t0 + n h = {t} is past stopTime = {stop}"
+            )));
+        }
+        sim.stop_time = d.stop_time;
+        sim.spine
+            .set_state(&d.state)
+            .map_err(|e| rejected(state_error(e, "state", &d.state)))?;
+        sim.spine.set_clock(d.start_time, n);
+        match (sim.spine.disturbance_mut(), d.stream_position) {
+            (Some(dist), Some(pos)) => dist.set_stream_position(pos),
+            (None, None) => {}
+            _ => return Err(rejected("noise stream position does not match noise".into())),
+        }
+        Ok(Snapshot {
+            model: self.model,
+            sim,
+            phase: d.phase,
+        })
     }
 
     /// Directional derivatives: `sensitivity = J · seed` with J = ∂unknowns/∂knowns at the
@@ -1042,42 +1343,6 @@ impl Instance {
             };
         }
     }
-
-    /// The versioned byte form of a snapshot.
-    pub fn serialize(s: &Snapshot) -> Vec<u8> {
-        let (start_time, stop_time, steps, state, stream) = serial_access::parts(&s.sim);
-        crate::serial::encode(&crate::serial::Decoded {
-            model: s.model,
-            cfg: s.sim.cfg.clone(),
-            u: s.sim.u.clone(),
-            start_time,
-            stop_time,
-            steps,
-            state: state.to_vec(),
-            stream_position: stream,
-        })
-    }
-
-    /// Parse a serialized snapshot (checked: magic, version, model, sizes, checksum, values).
-    pub fn deserialize(&self, function: &str, bytes: &[u8]) -> CallResult<Snapshot> {
-        let d = crate::serial::decode(bytes, self.model).map_err(|e| self.error(&format!("{function}: {e}")))?;
-        let mut sim = Sim::fresh(self.model, d.cfg, d.u, d.start_time)
-            .map_err(|e| self.error(&format!("{function}: serialized state rejected: {e}")))?;
-        sim.stop_time = d.stop_time;
-        sim.spine.set_state(&d.state).map_err(|e| {
-            self.error(&format!(
-                "{function}: serialized state rejected: {}",
-                state_error(e, "state", &d.state)
-            ))
-        })?;
-        sim.spine.set_clock(d.start_time, d.steps);
-        match (sim.spine.disturbance_mut(), d.stream_position) {
-            (Some(dist), Some(pos)) => dist.set_stream_position(pos),
-            (None, None) => {}
-            _ => return Err(self.error(&format!("{function}: serialized state rejected: noise stream mismatch"))),
-        }
-        Ok(Snapshot { model: self.model, sim })
-    }
 }
 
 /// (causality, variability) of a kind, from the table's rules.
@@ -1093,6 +1358,7 @@ fn variables_row(model: ModelId, kind: Kind) -> (Causality, Variability) {
         | Kind::Integrator
         | Kind::NoiseSeed
         | Kind::Noise
+        | Kind::MaxSteps
         | Kind::InitialState(_) => (Causality::Parameter, Variability::Fixed),
         Kind::RestLength(_) => (Causality::Input, Variability::Continuous),
         Kind::State(_) | Kind::Tension(_) | Kind::CableLength(_) => (Causality::Output, Variability::Continuous),

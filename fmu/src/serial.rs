@@ -1,13 +1,14 @@
-//! The serialized FMU-state format, version 1. Little-endian throughout:
+//! The serialized FMU-state format, version 2. Little-endian throughout:
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 8 | magic `USPNFMUS` |
-//! | 4 | format version (u32) = 1 |
+//! | 4 | format version (u32) = 2 |
 //! | 1 | model (0 = UltraSpine2D, 1 = UltraSpine3D) |
+//! | 1 | phase (0 instantiated, 1 initialization, 2 step, 3 terminated, 4 event, 5 continuous time) |
 //! | 4 + 4 | number of states ns, number of cables nc (u32) |
 //! | 5 × 8 | stiffness, damping, gravity, node_mass, internal_step (f64) |
-//! | 3 × 4 + 1 | variant, integrator, noise_seed (i32), noise (u8) |
+//! | 4 × 4 + 1 | variant, integrator, noise_seed, max_internal_steps_per_communication_step (i32), noise (u8) |
 //! | ns × 8 | initial_state |
 //! | nc × 8 | rest_length (current inputs) |
 //! | 8 + 1 + 8 | start time (f64), has stop time (u8), stop time (f64) |
@@ -16,22 +17,30 @@
 //! | 1 + 16 | has disturbance stream (u8), stream position (u128) |
 //! | 8 | FNV-1a 64 checksum of everything before it |
 //!
-//! Loading checks the magic, version, model, sizes, total length and checksum, and then the
-//! values themselves through the same validation as a fresh instance.
+//! Loading checks the magic, checksum, version, model, phase, sizes and total length here, and
+//! then the instance checks the values through the same validation as the setters and a fresh
+//! instance (`Instance::deserialize`).
+//!
+//! Version 1 (before the phase and `max_internal_steps_per_communication_step` were stored) is
+//! refused: restoring it would have to guess the phase, which is what left restored instances
+//! in `Instantiated` (issue 14).
 
-use crate::instance::Config;
+use crate::instance::{Config, Phase};
 use crate::vars::ModelId;
 
 /// The magic bytes.
 pub const MAGIC: &[u8; 8] = b"USPNFMUS";
 /// The format version.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 /// The content of a serialized state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decoded {
     /// Model.
     pub model: ModelId,
+    /// The phase of the instance the state was taken from (restored with it, so that the
+    /// importer continues without further calls, FMI 3.0.2 §2.2.6.4).
+    pub phase: Phase,
     /// Parameters.
     pub cfg: Config,
     /// Inputs.
@@ -66,13 +75,14 @@ pub fn encode(d: &Decoded) -> Vec<u8> {
         ModelId::Spine2D => 0,
         ModelId::Spine3D => 1,
     });
+    b.push(d.phase.code());
     b.extend_from_slice(&(d.state.len() as u32).to_le_bytes());
     b.extend_from_slice(&(d.u.len() as u32).to_le_bytes());
     let c = &d.cfg;
     for v in [c.stiffness, c.damping, c.gravity, c.node_mass, c.internal_step] {
         b.extend_from_slice(&v.to_le_bytes());
     }
-    for v in [c.variant, c.integrator, c.noise_seed] {
+    for v in [c.variant, c.integrator, c.noise_seed, c.max_steps] {
         b.extend_from_slice(&v.to_le_bytes());
     }
     b.push(u8::from(c.noise));
@@ -127,12 +137,12 @@ impl Reader<'_> {
 
 /// The encoded size for these counts.
 pub fn encoded_len(ns: usize, nc: usize) -> usize {
-    8 + 4 + 1 + 8 + 40 + 13 + 8 * ns + 8 * nc + 17 + 8 + 8 * ns + 17 + 8
+    8 + 4 + 1 + 1 + 8 + 40 + 17 + 8 * ns + 8 * nc + 17 + 8 + 8 * ns + 17 + 8
 }
 
 /// Decode and check a serialized state for an instance of `expected`.
 pub fn decode(bytes: &[u8], expected: ModelId) -> Result<Decoded, String> {
-    if bytes.len() < 21 || &bytes[..8] != MAGIC {
+    if bytes.len() < 30 || &bytes[..8] != MAGIC {
         return Err("not an UltraSpine FMU state (bad magic bytes)".into());
     }
     // The checksum first: any corruption is reported as such, whatever field it hit.
@@ -148,7 +158,8 @@ pub fn decode(bytes: &[u8], expected: ModelId) -> Result<Decoded, String> {
     let version = r.u32();
     if version != VERSION {
         return Err(format!(
-            "serialized state format version {version} is not supported (this FMU reads version {VERSION})"
+            "serialized state format version {version} is not supported (this FMU reads version {VERSION} only; \
+             version 1, which stored no phase, must be re-created with this FMU)"
         ));
     }
     let model = match r.u8() {
@@ -163,6 +174,9 @@ pub fn decode(bytes: &[u8], expected: ModelId) -> Result<Decoded, String> {
             expected.identifier()
         ));
     }
+    let phase_code = r.u8();
+    let phase =
+        Phase::from_code(phase_code).ok_or_else(|| format!("serialized state names unknown phase {phase_code}"))?;
     let (ns, nc) = (r.u32() as usize, r.u32() as usize);
     if ns != model.n_states() || nc != model.n_cables() {
         return Err(format!(
@@ -179,7 +193,7 @@ pub fn decode(bytes: &[u8], expected: ModelId) -> Result<Decoded, String> {
         ));
     }
     let (stiffness, damping, gravity, node_mass, internal_step) = (r.f64(), r.f64(), r.f64(), r.f64(), r.f64());
-    let (variant, integrator, noise_seed) = (r.i32(), r.i32(), r.i32());
+    let (variant, integrator, noise_seed, max_steps) = (r.i32(), r.i32(), r.i32(), r.i32());
     let noise = r.u8() != 0;
     let initial_state = r.vec(ns);
     let u = r.vec(nc);
@@ -192,6 +206,7 @@ pub fn decode(bytes: &[u8], expected: ModelId) -> Result<Decoded, String> {
     let stream = u128::from_le_bytes(r.take());
     Ok(Decoded {
         model,
+        phase,
         cfg: Config {
             stiffness,
             damping,
@@ -202,6 +217,7 @@ pub fn decode(bytes: &[u8], expected: ModelId) -> Result<Decoded, String> {
             integrator,
             noise,
             noise_seed,
+            max_steps,
             initial_state,
         },
         u,
@@ -221,6 +237,7 @@ mod tests {
         let m = ModelId::Spine2D;
         Decoded {
             model: m,
+            phase: Phase::Step,
             cfg: Config::start(m),
             u: m.start_rest_lengths(),
             start_time: 0.5,
@@ -236,6 +253,7 @@ mod tests {
         let d = sample();
         let b = encode(&d);
         assert_eq!(b.len(), encoded_len(6, 4));
+        assert_eq!(b[8..12], 2u32.to_le_bytes());
         assert_eq!(decode(&b, ModelId::Spine2D).unwrap(), d);
     }
 
@@ -257,5 +275,20 @@ mod tests {
         v.extend_from_slice(&sum.to_le_bytes());
         assert!(decode(&v, ModelId::Spine2D).unwrap_err().contains("version 9"));
         assert!(decode(b"garbage", ModelId::Spine2D).unwrap_err().contains("magic"));
+        // The previous format is refused by name, not misread.
+        let mut v1 = b[..b.len() - 8].to_vec();
+        v1[8..12].copy_from_slice(&1u32.to_le_bytes());
+        let sum = fnv1a(&v1);
+        v1.extend_from_slice(&sum.to_le_bytes());
+        assert!(
+            decode(&v1, ModelId::Spine2D)
+                .unwrap_err()
+                .contains("version 1 is not supported")
+        );
+        let mut p = b[..b.len() - 8].to_vec();
+        p[13] = 9;
+        let sum = fnv1a(&p);
+        p.extend_from_slice(&sum.to_le_bytes());
+        assert!(decode(&p, ModelId::Spine2D).unwrap_err().contains("unknown phase 9"));
     }
 }

@@ -170,6 +170,9 @@ pub enum Kind {
     NoiseSeed,
     /// `noise` (Boolean).
     Noise,
+    /// `max_internal_steps_per_communication_step`: the most internal steps one
+    /// communication step may take (Integer, >= 1).
+    MaxSteps,
     /// `rest_length[j]`, input, m.
     RestLength(usize),
     /// `state[i]`, output.
@@ -292,6 +295,21 @@ const VR_VARIANT: u32 = 6;
 const VR_INTEGRATOR: u32 = 7;
 const VR_NOISE_SEED: u32 = 8;
 const VR_NOISE: u32 = 9;
+const VR_MAX_STEPS: u32 = 10;
+/// Default of `max_internal_steps_per_communication_step`: 10^7 internal steps, a few seconds
+/// of work for the 3D model (the slowest step, ~0.5 us with RK4), far more than any sensible
+/// communication step needs (10^4 s of the 2D model at its default h = 1e-3 s).
+pub const DEFAULT_MAX_STEPS: i32 = 10_000_000;
+
+/// The smallest accepted `internal_step`, s. Time is `t0 + n h` with the step count n exact in
+/// f64 (n < 9e15), so h = 1e-9 s still covers 9e6 s; below it a second of simulated time would
+/// need more than 10^9 internal steps (minutes of CPU even for the 2D model), and the stiffest
+/// cable mode of the spine (about 1 ms) is resolved six orders of magnitude before that.
+pub const MIN_INTERNAL_STEP: f64 = 1e-9;
+
+/// The largest internal-step count (time `t0 + n h` keeps n exact in f64 below 2^53).
+pub const MAX_TOTAL_STEPS: u64 = 9_000_000_000_000_000;
+
 /// Block bases of the indexed variables (block size 1000 > any count).
 const BLOCK: u32 = 1000;
 const B_REST: u32 = 1000;
@@ -315,6 +333,7 @@ impl Kind {
             Kind::Integrator => VR_INTEGRATOR,
             Kind::NoiseSeed => VR_NOISE_SEED,
             Kind::Noise => VR_NOISE,
+            Kind::MaxSteps => VR_MAX_STEPS,
             Kind::RestLength(j) => B_REST + j as u32,
             Kind::State(i) => B_STATE + i as u32,
             Kind::Tension(j) => B_TENSION + j as u32,
@@ -341,6 +360,7 @@ impl Kind {
                 VR_INTEGRATOR => Kind::Integrator,
                 VR_NOISE_SEED => Kind::NoiseSeed,
                 VR_NOISE => Kind::Noise,
+                VR_MAX_STEPS => Kind::MaxSteps,
                 _ => return None,
             },
             B_REST if idx < n_cables => Kind::RestLength(idx),
@@ -366,6 +386,7 @@ impl Kind {
             Kind::Integrator => "integrator".into(),
             Kind::NoiseSeed => "noise_seed".into(),
             Kind::Noise => "noise".into(),
+            Kind::MaxSteps => "max_internal_steps_per_communication_step".into(),
             Kind::RestLength(j) => format!("rest_length[{}]", j + 1),
             Kind::State(i) => format!("state[{}]", i + 1),
             Kind::Tension(j) => format!("tension[{}]", j + 1),
@@ -378,7 +399,7 @@ impl Kind {
     /// The base type.
     pub fn ty(self) -> VarType {
         match self {
-            Kind::Variant | Kind::Integrator | Kind::NoiseSeed => VarType::Integer,
+            Kind::Variant | Kind::Integrator | Kind::NoiseSeed | Kind::MaxSteps => VarType::Integer,
             Kind::Noise => VarType::Boolean,
             _ => VarType::Real,
         }
@@ -495,7 +516,9 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         par,
         Start::Real(p.internal_step),
         Some("s"),
-        "Fixed internal integration step h".into(),
+        "Fixed internal integration step h (>= 1e-9 s); a communication step that is not a whole number \
+         of h ends at the grid point t0 + n h nearest its end (a Warning is logged once per run)"
+            .into(),
     );
     push(
         Kind::Variant,
@@ -538,6 +561,18 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         Start::Integer(p.noise.seed as i32),
         None,
         "Seed of the disturbance (>= 0)".into(),
+    );
+    push(
+        Kind::MaxSteps,
+        Parameter,
+        Fixed,
+        par,
+        Start::Integer(DEFAULT_MAX_STEPS),
+        None,
+        format!(
+            "Most internal steps one communication step may take (>= 1); a longer step is refused \
+             with Error instead of running unbounded (default {DEFAULT_MAX_STEPS})"
+        ),
     );
     for j in 0..nc {
         push(
@@ -617,7 +652,7 @@ mod tests {
         for m in ModelId::ALL {
             let (ns, nc) = (m.n_states(), m.n_cables());
             let table = variables(m);
-            assert_eq!(table.len(), 10 + 3 * nc + 3 * ns);
+            assert_eq!(table.len(), 11 + 3 * nc + 3 * ns);
             for v in &table {
                 assert_eq!(Kind::from_vr(m, v.vr, ns, nc), Some(v.kind), "{}", v.name);
             }

@@ -134,11 +134,25 @@ fn log_categories_xml(out: &mut String) {
     out.push_str("  </LogCategories>\n");
 }
 
+/// `DefaultExperiment/@tolerance`: the relative tolerance an importer's variable-step solver
+/// should use in Model Exchange (the co-simulation step is fixed-step and ignores it). 1e-6 keeps
+/// an adaptive solver's error well below the 1e-5 m the model's outputs are compared at.
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// The FMI 2 ModelVariables: the table without `time`. FMI 2 makes the independent variable
+/// optional, and FMI Library 2.x (libcosim) reports an explicit `time` ScalarVariable as an
+/// error; importers take the time from the API anyway (`GetReal` of value reference 0 still
+/// works). FMI 3 requires it, so the FMI 3 description keeps it.
+pub fn fmi2_variables(model: ModelId) -> Vec<Variable> {
+    variables(model).into_iter().filter(|v| v.kind != Kind::Time).collect()
+}
+
 fn default_experiment_xml(out: &mut String, model: ModelId) {
     let (stop, step) = model.default_experiment();
     let _ = writeln!(
         out,
-        "  <DefaultExperiment startTime=\"0.0\" stopTime=\"{stop:?}\" stepSize=\"{step:?}\"/>"
+        "  <DefaultExperiment startTime=\"0.0\" stopTime=\"{stop:?}\" tolerance=\"{DEFAULT_TOLERANCE:?}\" \
+         stepSize=\"{step:?}\"/>"
     );
 }
 
@@ -159,7 +173,7 @@ fn common_attrs(v: &Variable) -> String {
 
 /// The FMI 2.0 modelDescription.xml of `model`.
 pub fn fmi2_model_description(model: ModelId) -> String {
-    let vars = variables(model);
+    let vars = fmi2_variables(model);
     let index_of = |k: Kind| vars.iter().position(|v| v.kind == k).map(|p| p + 1).unwrap_or(0);
     let mut out = String::new();
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
@@ -268,8 +282,9 @@ pub fn fmi3_model_description(model: ModelId) -> String {
          canHandleVariableCommunicationStepSize=\"true\" maxOutputDerivativeOrder=\"0\" \
          providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"false\" \
          canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\" \
-         providesEvaluateDiscreteStates=\"false\"/>",
-        model.identifier()
+         providesEvaluateDiscreteStates=\"false\" fixedInternalStepSize=\"{:?}\"/>",
+        model.identifier(),
+        model.physical_params().internal_step
     );
     units_xml(&mut out);
     log_categories_xml(&mut out);

@@ -9,8 +9,8 @@ use quick_xml::XmlVersion;
 use quick_xml::events::Event;
 use ultraspine_fmu::vars::{Causality, Kind, ModelId, Start, VarType, variables};
 use ultraspine_fmu::xml::{
-    FmiVersion, causality_text, fmi2_type, fmi3_type, initial_text, is_initial_unknown, model_description,
-    variability_text,
+    DEFAULT_TOLERANCE, FmiVersion, causality_text, fmi2_type, fmi2_variables, fmi3_type, initial_text,
+    is_initial_unknown, model_description, variability_text,
 };
 
 /// (element name, attributes) of every element, in document order.
@@ -107,7 +107,12 @@ fn fmi2_descriptions_match_the_table() {
         ] {
             assert_eq!(me[flag], "true", "{flag}");
         }
-        let table = variables(m);
+        // FMI 2 without the optional `time` (FMI Library 2.x refuses it); FMI 3 keeps it.
+        let table = fmi2_variables(m);
+        assert!(table.iter().all(|v| v.kind != Kind::Time));
+        assert_eq!(table.len() + 1, variables(m).len());
+        let de = &els.iter().find(|e| e.0 == "DefaultExperiment").unwrap().1;
+        assert_eq!(de["tolerance"].parse::<f64>().unwrap(), DEFAULT_TOLERANCE);
         // ScalarVariable followed by its type element.
         let mut xml_vars = Vec::new();
         for (k, (name, a)) in els.iter().enumerate() {
@@ -190,6 +195,16 @@ fn fmi3_descriptions_match_the_table() {
             assert_eq!(me[flag], "true", "{flag}");
         }
         let table = variables(m);
+        assert_eq!(table[0].kind, Kind::Time, "FMI 3 requires the independent variable");
+        assert_eq!(
+            cs["fixedInternalStepSize"].parse::<f64>().unwrap(),
+            m.physical_params().internal_step
+        );
+        let de = &els.iter().find(|e| e.0 == "DefaultExperiment").unwrap().1;
+        assert_eq!(de["tolerance"].parse::<f64>().unwrap(), DEFAULT_TOLERANCE);
+        assert!(table.iter().any(|v| v.kind == Kind::MaxSteps
+            && v.name == "max_internal_steps_per_communication_step"
+            && v.start == Start::Integer(ultraspine_fmu::vars::DEFAULT_MAX_STEPS)));
         let typed: Vec<_> = els
             .iter()
             .filter(|(n, _)| ["Float64", "Int32", "Boolean"].contains(&n.as_str()))

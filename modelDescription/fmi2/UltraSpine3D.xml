@@ -43,47 +43,47 @@
     <Category name="logEvents" description="Lifecycle events: instantiate, initialize, reset, state restore"/>
     <Category name="logAll" description="Everything above"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="0.2" stepSize="0.001"/>
+  <DefaultExperiment startTime="0.0" stopTime="0.2" tolerance="1e-6" stepSize="0.001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time">
-      <Real unit="s"/>
-    </ScalarVariable>
-    <!-- index 2 -->
     <ScalarVariable name="stiffness" valueReference="1" causality="parameter" variability="tunable" initial="exact" description="Cable stiffness k">
       <Real unit="N/m" start="2000.0"/>
     </ScalarVariable>
-    <!-- index 3 -->
+    <!-- index 2 -->
     <ScalarVariable name="damping" valueReference="2" causality="parameter" variability="tunable" initial="exact" description="Cable damping c">
       <Real unit="N.s/m" start="100.0"/>
     </ScalarVariable>
-    <!-- index 4 -->
+    <!-- index 3 -->
     <ScalarVariable name="gravity" valueReference="3" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration along -z">
       <Real unit="m/s2" start="9.81"/>
     </ScalarVariable>
-    <!-- index 5 -->
+    <!-- index 4 -->
     <ScalarVariable name="node_mass" valueReference="4" causality="parameter" variability="fixed" initial="exact" description="Mass of every node">
       <Real unit="kg" start="0.03408"/>
     </ScalarVariable>
-    <!-- index 6 -->
-    <ScalarVariable name="internal_step" valueReference="5" causality="parameter" variability="fixed" initial="exact" description="Fixed internal integration step h">
+    <!-- index 5 -->
+    <ScalarVariable name="internal_step" valueReference="5" causality="parameter" variability="fixed" initial="exact" description="Fixed internal integration step h (&gt;= 1e-9 s); a communication step that is not a whole number of h ends at the grid point t0 + n h nearest its end (a Warning is logged once per run)">
       <Real unit="s" start="0.0001"/>
     </ScalarVariable>
-    <!-- index 7 -->
+    <!-- index 6 -->
     <ScalarVariable name="variant" valueReference="6" causality="parameter" variability="fixed" initial="exact" description="Cable law: 0 physical, 1 legacy (acc2017)">
       <Integer start="0"/>
     </ScalarVariable>
-    <!-- index 8 -->
+    <!-- index 7 -->
     <ScalarVariable name="integrator" valueReference="7" causality="parameter" variability="fixed" initial="exact" description="Integrator: 0 forward Euler, 1 RK4, 2 legacy staging">
       <Integer start="1"/>
     </ScalarVariable>
-    <!-- index 9 -->
+    <!-- index 8 -->
     <ScalarVariable name="noise" valueReference="9" causality="parameter" variability="fixed" initial="exact" description="Additive seeded state disturbance after every control period">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- index 10 -->
+    <!-- index 9 -->
     <ScalarVariable name="noise_seed" valueReference="8" causality="parameter" variability="fixed" initial="exact" description="Seed of the disturbance (&gt;= 0)">
       <Integer start="0"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="max_internal_steps_per_communication_step" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="Most internal steps one communication step may take (&gt;= 1); a longer step is refused with Error instead of running unbounded (default 10000000)">
+      <Integer start="10000000"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="rest_length[1]" valueReference="1000" causality="input" variability="continuous" description="Rest length of cable 1">

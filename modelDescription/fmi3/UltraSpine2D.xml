@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="UltraSpine2D" instantiationToken="{5b1d6c2e-8f0a-4d3b-9a51-2d0000000002}" description="ULTRA Spine tensegrity robot, planar: one moving vertebra on four cables; inputs are the cables' rest lengths" author="UltraSpine" version="0.1.0" license="MIT" generationTool="ultraspine xtask" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="UltraSpine2D" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
-  <CoSimulation modelIdentifier="UltraSpine2D" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+  <CoSimulation modelIdentifier="UltraSpine2D" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false" fixedInternalStepSize="0.001"/>
   <UnitDefinitions>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -43,18 +43,19 @@
     <Category name="logEvents" description="Lifecycle events: instantiate, initialize, reset, state restore"/>
     <Category name="logAll" description="Everything above"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.01"/>
+  <DefaultExperiment startTime="0.0" stopTime="1.0" tolerance="1e-6" stepSize="0.01"/>
   <ModelVariables>
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time" unit="s"/>
     <Float64 name="stiffness" valueReference="1" causality="parameter" variability="tunable" initial="exact" description="Cable stiffness k" unit="N/m" start="2000.0"/>
     <Float64 name="damping" valueReference="2" causality="parameter" variability="tunable" initial="exact" description="Cable damping c" unit="N.s/m" start="50.0"/>
     <Float64 name="gravity" valueReference="3" causality="parameter" variability="fixed" initial="exact" description="Gravitational acceleration along -z" unit="m/s2" start="9.8"/>
     <Float64 name="node_mass" valueReference="4" causality="parameter" variability="fixed" initial="exact" description="Mass of every node" unit="kg" start="0.034"/>
-    <Float64 name="internal_step" valueReference="5" causality="parameter" variability="fixed" initial="exact" description="Fixed internal integration step h" unit="s" start="0.001"/>
+    <Float64 name="internal_step" valueReference="5" causality="parameter" variability="fixed" initial="exact" description="Fixed internal integration step h (&gt;= 1e-9 s); a communication step that is not a whole number of h ends at the grid point t0 + n h nearest its end (a Warning is logged once per run)" unit="s" start="0.001"/>
     <Int32 name="variant" valueReference="6" causality="parameter" variability="fixed" initial="exact" description="Cable law: 0 physical, 1 legacy (tcst2018)" start="0"/>
     <Int32 name="integrator" valueReference="7" causality="parameter" variability="fixed" initial="exact" description="Integrator: 0 forward Euler, 1 RK4, 2 legacy staging" start="1"/>
     <Boolean name="noise" valueReference="9" causality="parameter" variability="fixed" initial="exact" description="Additive seeded state disturbance after every control period" start="false"/>
     <Int32 name="noise_seed" valueReference="8" causality="parameter" variability="fixed" initial="exact" description="Seed of the disturbance (&gt;= 0)" start="0"/>
+    <Int32 name="max_internal_steps_per_communication_step" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="Most internal steps one communication step may take (&gt;= 1); a longer step is refused with Error instead of running unbounded (default 10000000)" start="10000000"/>
     <Float64 name="rest_length[1]" valueReference="1000" causality="input" variability="continuous" description="Rest length of cable 1" unit="m" start="0.0975"/>
     <Float64 name="rest_length[2]" valueReference="1001" causality="input" variability="continuous" description="Rest length of cable 2" unit="m" start="0.0975"/>
     <Float64 name="rest_length[3]" valueReference="1002" causality="input" variability="continuous" description="Rest length of cable 3" unit="m" start="0.13130681407436554"/>

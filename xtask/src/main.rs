@@ -87,7 +87,7 @@ fn reference_csv(model: ModelId) -> Result<String> {
     let mut inst = Instance::new(model.token(), "reference", None, false).ok_or("instantiate failed")?;
     let (stop, step) = model.default_experiment();
     let fail = |s: Status| format!("reference run of {} failed: {s:?}", model.identifier());
-    inst.setup_experiment(0.0, Some(stop)).map_err(fail)?;
+    inst.setup_experiment("setup", 0.0, Some(stop)).map_err(fail)?;
     inst.enter_initialization("reference").map_err(fail)?;
     inst.exit_initialization("reference").map_err(fail)?;
     let outs: Vec<_> = variables(model)
@@ -305,7 +305,7 @@ fn bench_native(seconds: f64) -> Result<()> {
         });
         let mut inst = Instance::new(m.token(), "bench", None, false).ok_or("instantiate failed")?;
         let fail = |s: Status| format!("{s:?}");
-        inst.setup_experiment(0.0, None).map_err(fail)?;
+        inst.setup_experiment("setup", 0.0, None).map_err(fail)?;
         inst.enter_initialization("bench").map_err(fail)?;
         inst.exit_initialization("bench").map_err(fail)?;
         let vars = variables(m);

@@ -11,7 +11,7 @@ use ultraspine_fmu::vars::{Kind, ModelId};
 /// Messages logged by an instance.
 pub type Log = Mutex<Vec<(i32, String)>>;
 
-unsafe extern "C" fn log_cb(env: *mut c_void, status: i32, _category: *const c_char, message: *const c_char) {
+pub unsafe extern "C" fn log_cb(env: *mut c_void, status: i32, _category: *const c_char, message: *const c_char) {
     // SAFETY: env is the Box<Log> of the harness; message is NUL-terminated.
     let log = unsafe { &*(env as *const Log) };
     let msg = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();

@@ -222,6 +222,99 @@ g.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t]
 assert g(me.component, x, ns) == 3
 me.terminate(); me.freeInstance()
 """,
+    # -- issue 14 --------------------------------------------------------------------------
+    "issue14_non_finite_output_is_discarded_with_a_message": """
+s = Slave(V, M); s.enter_init(); s.set({"initial_state[1]": 1e307}); s.exit_init()
+get = "fmi2GetReal" if V == "fmi2" else "fmi3GetFloat64"
+expect_error(lambda: s.get_vr([s.vrs["tension[1]"]]), s, get + ": tension[1] = ", "is not finite", status=2)
+assert s.get_vr([s.vrs["state[1]"]]) == [1e307]
+""",
+    "issue14_step_past_the_stop_time_is_an_error": """
+s = Slave(V, M)
+if V == "fmi2":
+    s.fmu.setupExperiment(startTime=0.0, stopTime=0.05); s.fmu.enterInitializationMode()
+else:
+    s.fmu.enterInitializationMode(startTime=0.0, stopTime=0.05)
+s.exit_init()
+for _ in range(5):
+    s.step(0.01)
+before = s.outputs()
+expect_error(lambda: s.step(0.01), s, "DoStep: currentCommunicationPoint + communicationStepSize", "past the stop time 0.05")
+assert s.outputs() == before
+""",
+    "issue14_internal_step_floor_and_step_limit": """
+g = Slave(V, M); g.enter_init()
+expect_error(lambda: g.set({"internal_step": 1e-12}), g, "internal_step = ", "must be >= 1e-9 s")
+expect_error(lambda: g.set({"max_internal_steps_per_communication_step": 0}), g, "must be >= 1")
+g.set({"max_internal_steps_per_communication_step": 10}); g.exit_init()
+before = g.outputs()
+expect_error(lambda: g.step(11 * H[M]), g, "needs 11 internal steps", "max_internal_steps_per_communication_step = 10")
+assert g.outputs() == before
+g.step(10 * H[M])
+s = started()
+expect_error(lambda: s.step(1e7), s, "more than max_internal_steps_per_communication_step = 10000000")
+""",
+    "issue14_every_unsupported_status_kind_is_logged": """
+if V == "fmi2":
+    s = started(); c = s.fmu.component
+    for name, ctype, ok_kind in [("fmi2GetStatus", ctypes.c_int, 0), ("fmi2GetRealStatus", ctypes.c_double, 2),
+                                 ("fmi2GetIntegerStatus", ctypes.c_int, None), ("fmi2GetBooleanStatus", ctypes.c_int, 3),
+                                 ("fmi2GetStringStatus", ctypes.c_char_p, None)]:
+        f = getattr(s.fmu.dll, name)
+        f.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctype)]
+        f.restype = ctypes.c_int
+        for kind in (-1, 0, 1, 2, 3, 4):
+            n = len(s.messages)
+            st = f(c, kind, ctypes.byref(ctype()))
+            if kind == ok_kind:
+                assert st == 0 and len(s.messages) == n, (name, kind, st, s.messages[n:])
+            else:
+                assert st == 2, (name, kind, st)
+                assert len(s.messages) == n + 1 and s.messages[-1].startswith(name + ": status kind "), (name, kind, s.messages[n:])
+""",
+    "issue14_messages_carry_the_function_prefix": """
+s = Slave(V, M)
+if V == "fmi2":
+    expect_error(lambda: s.fmu.setupExperiment(startTime=float("nan")), s, "fmi2SetupExperiment: startTime = NaN: not finite")
+    expect_error(lambda: s.fmu.setupExperiment(startTime=1.0, stopTime=0.5), s, "fmi2SetupExperiment: stopTime = 0.5")
+else:
+    expect_error(lambda: s.fmu.enterInitializationMode(startTime=float("nan")), s, "fmi3EnterInitializationMode: startTime = NaN")
+s.init(); s.step(H[M])
+step = "fmi2DoStep" if V == "fmi2" else "fmi3DoStep"
+expect_error(lambda: s.fmu.doStep(currentCommunicationPoint=5.0, communicationStepSize=H[M]), s, step + ": currentCommunicationPoint = 5")
+assert s.messages and all(m.startswith(V) for m in s.messages), s.messages
+w = Slave.__new__(Slave)
+try:
+    w.__init__(V, M, token="{00000000-0000-0000-0000-000000000000}")
+except Exception:
+    pass
+else:
+    raise AssertionError("instantiated with a wrong token")
+inst = "fmi2Instantiate" if V == "fmi2" else "fmi3InstantiateCoSimulation"
+assert w.messages and w.messages[0].startswith(inst + ": wrong GUID / instantiation token"), w.messages
+""",
+    "issue14_deserialized_state_with_a_bad_rest_length_is_refused": """
+import struct
+def fnv1a(b):
+    h = 0xcbf29ce484222325
+    for x in b:
+        h = ((h ^ x) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return h
+s = started()
+st = s.get_state(); blob = bytearray(s.serialize(st)); before = s.outputs()
+assert struct.unpack_from("<I", blob, 8)[0] == 2 and blob[13] == 2  # format version 2, phase step
+ns = struct.unpack_from("<I", blob, 14)[0]
+for value, text in [(float("nan"), "rest_length[1] = NaN: not finite"), (0.0, "rest_length[1] = 0: must be > 0"),
+                    (-1.0, "rest_length[1] = -1: must be > 0")]:
+    bad = bytearray(blob[:-8])
+    struct.pack_into("<d", bad, 79 + 8 * ns, value)
+    bad += struct.pack("<Q", fnv1a(bad))
+    expect_error(lambda: s.deserialize(bytes(bad)), s, "serialized state rejected", text)
+old = bytearray(blob[:-8]); struct.pack_into("<I", old, 8, 1); old += struct.pack("<Q", fnv1a(old))
+expect_error(lambda: s.deserialize(bytes(old)), s, "format version 1 is not supported")
+assert s.outputs() == before
+s.free_state(st)
+""",
 }
 
 if sys.platform != "linux":  # pragma: no cover
