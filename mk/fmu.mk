@@ -3,7 +3,8 @@
 # fmu         package dist/fmi2/UltraSpine{2D,3D}.fmu and dist/fmi3/UltraSpine{2D,3D}.fmu
 #             (release build of the cdylib, model descriptions checked against the table)
 # fmu-xml     regenerate modelDescription/ from the variable table (then commit it)
-# test-fmu    the Rust FMU tests (in-process C API, XML vs table) and the pytest suite that
+# test-fmu    the Rust FMU tests (in-process C API, XML vs table, issue 14, the seeded call-sequence
+#             fuzz: ULTRASPINE_FUZZ_SEQUENCES=N for a longer run) and the pytest suite that
 #             drives the packaged FMUs through fmpy (validate, simulate, state, derivatives,
 #             error cases in subprocesses, exported symbols, glibc floor, the reference MPC
 #             driving the 2D FMU through its FMI interface vs the native closed loop)
