@@ -141,8 +141,10 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
 /// The FMI 2 ModelVariables: the table without `time`. FMI 2 makes the independent variable
 /// optional, and FMI Library 2.x (libcosim) reports an explicit `time` ScalarVariable as an
-/// error; importers take the time from the API anyway (`GetReal` of value reference 0 still
-/// works). FMI 3 requires it, so the FMI 3 description keeps it.
+/// error: it asks for a start value, which FMI 2 forbids on the independent variable (fmpy
+/// rejects one), so no description with `time` satisfies both (libcosimpy#12,
+/// fmi-library#98). Importers take the time from the API anyway (`GetReal` of value reference
+/// 0 still works). FMI 3 requires it, so the FMI 3 description keeps it.
 pub fn fmi2_variables(model: ModelId) -> Vec<Variable> {
     variables(model).into_iter().filter(|v| v.kind != Kind::Time).collect()
 }
