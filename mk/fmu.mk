@@ -10,10 +10,28 @@
 #             driving the 2D FMU through its FMI interface vs the native closed loop)
 # bench-fmu   steps/s through fmpy vs the core called directly, reset and set-state costs
 
-.PHONY: fmu fmu-xml test-fmu test-fmu-rust test-fmu-python bench-fmu
+.PHONY: fmu fmu-xml fmu-toolchain test-fmu test-fmu-rust test-fmu-python bench-fmu
 
+# The binary is linked against glibc $(FMU_GLIBC) (2.17: CentOS 7 / manylinux2014, what most
+# Linux importers still run on) by cargo-zigbuild with zig from PyPI, so that it loads on
+# older distributions than the build machine. `make fmu FMU_GLIBC=` builds against the
+# machine's glibc with plain cargo (no toolchain needed).
+FMU_GLIBC ?= 2.17
+ZIGLANG_VERSION := 0.17.1
+CARGO_ZIGBUILD_VERSION := 0.25.0
+
+fmu-toolchain: venv
+	$(PY) -m pip show ziglang >/dev/null 2>&1 || $(PY) -m pip install --quiet ziglang==$(ZIGLANG_VERSION)
+	$(CARGO) zigbuild --version >/dev/null 2>&1 || $(CARGO) install --locked cargo-zigbuild --version $(CARGO_ZIGBUILD_VERSION)
+
+# cargo-zigbuild runs zig as `python3 -m ziglang`: the venv's python comes first on PATH.
+ifneq ($(FMU_GLIBC),)
+fmu: fmu-toolchain
+	PATH="$(abspath $(VENV))/bin:$$PATH" ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(CARGO) run -p xtask -- fmu
+else
 fmu:
 	$(CARGO) run -p xtask -- fmu
+endif
 
 fmu-xml:
 	$(CARGO) run -p xtask -- xml
@@ -23,7 +41,7 @@ test-fmu-rust:
 
 # env-develop: test_mpc_through_fmu.py drives the FMU with the `ultraspine` extension's MPC.
 test-fmu-python: fmu venv env-develop
-	$(PY) -m pytest -q fmu/tests/python
+	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PY) -m pytest -q fmu/tests/python
 
 test-fmu: test-fmu-rust test-fmu-python
 

@@ -4,9 +4,10 @@
 //!   variable table of `ultraspine-fmu`.
 //! * `cargo run -p xtask -- bench-native [seconds]`: native steps/s (core, FMU instance) as
 //!   JSON for `fmu/bench/bench_fmu.py`.
-//! * `cargo run -p xtask -- fmu`: build the FMU library in release and package
+//! * `cargo run -p xtask -- fmu [--glibc 2.17]`: build the FMU library in release and package
 //!   `dist/fmi2/UltraSpine{2D,3D}.fmu` and `dist/fmi3/UltraSpine{2D,3D}.fmu` (the committed
-//!   model descriptions must equal the generated ones).
+//!   model descriptions must equal the generated ones). With `--glibc` (or
+//!   `ULTRASPINE_FMU_GLIBC`) the library is linked against that glibc by `cargo zigbuild`.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -62,20 +63,73 @@ fn check_xml() -> Result<()> {
     Ok(())
 }
 
-fn build_library() -> Result<PathBuf> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .current_dir(root())
-        .args(["build", "--release", "-p", "ultraspine-fmu", "--lib"])
-        .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err("cargo build of ultraspine-fmu failed".into());
+/// The glibc the FMU binary is built against, if not the build machine's: `--glibc X.Y` after
+/// `fmu`, or `ULTRASPINE_FMU_GLIBC=X.Y`. A binary linked against the build machine's glibc
+/// (Debian 12: 2.36) needs symbol versions up to GLIBC_2.35 and does not load on older
+/// distributions; `cargo zigbuild` links against zig's stubs of the requested glibc instead.
+fn glibc_floor(args: &[String]) -> Result<Option<String>> {
+    let v = match args.iter().position(|a| a == "--glibc") {
+        Some(i) => Some(
+            args.get(i + 1)
+                .cloned()
+                .ok_or("--glibc needs a version, e.g. --glibc 2.17")?,
+        ),
+        None => std::env::var("ULTRASPINE_FMU_GLIBC").ok().filter(|v| !v.is_empty()),
+    };
+    if let Some(v) = &v
+        && !(v.split('.').count() == 2
+            && v.split('.')
+                .all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit())))
+    {
+        return Err(format!("glibc version {v:?}: expected MAJOR.MINOR, e.g. 2.17"));
     }
-    let target = std::env::var_os("CARGO_TARGET_DIR")
+    Ok(v)
+}
+
+fn build_library(glibc: Option<&str>) -> Result<PathBuf> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let target_dir = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("target"));
-    let lib = target.join("release").join("libultraspine_fmu.so");
+    let (status, lib) = match glibc {
+        None => (
+            Command::new(&cargo)
+                .current_dir(root())
+                .args(["build", "--release", "-p", "ultraspine-fmu", "--lib"])
+                .status(),
+            target_dir.join("release").join("libultraspine_fmu.so"),
+        ),
+        Some(v) => {
+            // cargo-zigbuild (crate registry) finds zig on PATH or as `python3 -m ziglang`
+            // (PyPI `ziglang`); the `.2.17` suffix selects the glibc version to link against.
+            let triple = "x86_64-unknown-linux-gnu";
+            let target = format!("{triple}.{v}");
+            (
+                Command::new(&cargo)
+                    .current_dir(root())
+                    .args([
+                        "zigbuild",
+                        "--release",
+                        "-p",
+                        "ultraspine-fmu",
+                        "--lib",
+                        "--target",
+                        &target,
+                    ])
+                    .status(),
+                target_dir.join(triple).join("release").join("libultraspine_fmu.so"),
+            )
+        }
+    };
+    let what = if glibc.is_some() {
+        "cargo zigbuild (install: cargo install cargo-zigbuild; pip install ziglang)"
+    } else {
+        "cargo"
+    };
+    let status = status.map_err(|e| format!("cannot run {what}: {e}"))?;
+    if !status.success() {
+        return Err(format!("{what}: the build of ultraspine-fmu failed"));
+    }
     if !lib.exists() {
         return Err(format!("{} not found", lib.display()));
     }
@@ -345,9 +399,12 @@ fn main() {
     let result = match args.first().map(String::as_str) {
         Some("xml") => write_xml(),
         Some("check-xml") => check_xml(),
-        Some("fmu") => check_xml().and_then(|()| build_library()).and_then(|lib| package(&lib)),
+        Some("fmu") => glibc_floor(&args).and_then(|glibc| {
+            check_xml()?;
+            package(&build_library(glibc.as_deref())?)
+        }),
         Some("bench-native") => bench_native(args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1.0)),
-        _ => Err("usage: cargo run -p xtask -- <xml|check-xml|fmu|bench-native [seconds]>".into()),
+        _ => Err("usage: cargo run -p xtask -- <xml|check-xml|fmu [--glibc X.Y]|bench-native [seconds]>".into()),
     };
     if let Err(e) = result {
         eprintln!("xtask: {e}");

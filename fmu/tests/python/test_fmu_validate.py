@@ -1,6 +1,7 @@
 """Static checks of the packaged FMUs: fmpy validation, capability flags as each version
 spells them, archive layout, the exported symbol set, and the glibc floor."""
 
+import os
 import re
 import subprocess
 import sys
@@ -45,9 +46,12 @@ fmi3GetNominalsOfContinuousStates fmi3GetNumberOfEventIndicators fmi3GetNumberOf
 fmi3EnterStepMode fmi3GetOutputDerivatives fmi3DoStep fmi3ActivateModelPartition
 """.split()
 
-# The newest glibc symbol version the binary may need. Built on Debian 12 (glibc 2.36) it
-# needs GLIBC_2.35 (libm `hypot`); see fmu/README.md for lowering the floor.
-GLIBC_MAX = (2, 35)
+# The newest glibc symbol version the binary may need: the glibc it was linked against
+# (ULTRASPINE_FMU_GLIBC, the variable `cargo run -p xtask -- fmu` reads; `make fmu` and
+# `make test-fmu-python` set 2.17, built by cargo-zigbuild), else the build machine's: on
+# Debian 12 (glibc 2.36) GLIBC_2.35 (libm `hypot`). See fmu/README.md, Platform.
+GLIBC_FLOOR = os.environ.get("ULTRASPINE_FMU_GLIBC") or None
+GLIBC_MAX = tuple(int(x) for x in GLIBC_FLOOR.split(".")) if GLIBC_FLOOR else (2, 35)
 
 
 def test_function_lists_are_complete():
@@ -143,7 +147,10 @@ def test_glibc_floor_and_needed_libraries(tmp_path, version, model, record_prope
     newest = max(versions)
     record_property("glibc", ".".join(map(str, newest)))
     print(f"binary needs GLIBC_{'.'.join(map(str, newest))}")
-    assert newest <= GLIBC_MAX
+    assert newest <= GLIBC_MAX, f"needs GLIBC_{'.'.join(map(str, newest))}, floor {GLIBC_MAX}"
     d = subprocess.run(["readelf", "-d", str(lib)], capture_output=True, text=True, check=True).stdout
     needed = set(re.findall(r"Shared library: \[([^\]]+)\]", d))
-    assert needed <= {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-x86-64.so.2"}, needed
+    # glibc's own libraries (before 2.34 libpthread and libdl were separate, so a binary linked
+    # against 2.17 names them) and, in a native build, libgcc_s; nothing else.
+    glibc = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "ld-linux-x86-64.so.2"}
+    assert needed <= glibc | {"libgcc_s.so.1"}, needed
