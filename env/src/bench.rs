@@ -159,7 +159,7 @@ impl Policy for ObservingPolicy {
         }
         let (clipped, _) = self
             .setup
-            .apply_action(&action, &mut self.prev_action, &mut self.rest_lengths);
+            .apply_action(obs.step, &action, &mut self.prev_action, &mut self.rest_lengths);
         self.clipped += u64::from(clipped);
         Ok(Action {
             rest_lengths: self.rest_lengths.clone(),

@@ -63,12 +63,17 @@ pub struct Config {
     pub vertebrae: usize,
     /// The §8 state disturbance.
     pub noise: bool,
-    /// Actions in [-1, 1] (true) or rest lengths in metres (false).
-    pub normalize_actions: bool,
+    /// Units of the action.
+    pub action_mode: ActionMode,
+    /// Rest-length correction of a full residual action, m (`ActionMode::Residual`).
+    pub residual_scale: f64,
     /// Half-width of the rest-length range around the reference inputs' span, m.
     pub action_margin: f64,
     /// Reference samples ahead of the current step included in the observation.
     pub lookahead: Vec<usize>,
+    /// Reference inputs (inverse-statics rest lengths) ahead of the current step included in
+    /// the observation, in the action box's units.
+    pub input_lookahead: Vec<usize>,
     /// Weight of the mean position error, 1/m.
     pub position_weight: f64,
     /// Weight of the mean bending-angle error, 1/rad.
@@ -79,6 +84,27 @@ pub struct Config {
     pub termination_penalty: f64,
     /// Minimum distance between the legs of two vertebrae, m.
     pub collision_distance: f64,
+}
+
+/// Units of the action.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionMode {
+    /// [-1, 1] across each cable's rest-length range.
+    #[default]
+    Normalized,
+    /// Rest lengths in metres.
+    Metres,
+    /// [-1, 1] scaling a correction of ±`residual_scale` around the task's inverse-statics
+    /// reference input at the current step (a zero action is the feedforward policy).
+    Residual,
+}
+
+impl ActionMode {
+    /// Whether actions live in [-1, 1] (normalised and residual).
+    pub fn unit_box(self) -> bool {
+        self != Self::Metres
+    }
 }
 
 /// What a configuration derives once: the task, the action bounds, the sizes.
@@ -200,6 +226,12 @@ impl Setup {
                 return Err(bad(field, format!("must be finite and >= 0, got {v}")));
             }
         }
+        if !(config.residual_scale.is_finite() && config.residual_scale > 0.0) {
+            return Err(bad(
+                "residual_scale",
+                format!("must be finite and > 0, got {}", config.residual_scale),
+            ));
+        }
         if !(config.action_margin.is_finite() && config.action_margin > 0.0) {
             return Err(bad(
                 "action_margin",
@@ -241,7 +273,7 @@ impl Setup {
             low[j] = low[j].max(1e-3);
         }
         let dof = task.params.dof_per_body();
-        let obs_dim = n_states * (1 + config.lookahead.len()) + n_cables;
+        let obs_dim = n_states * (1 + config.lookahead.len()) + n_cables * (1 + config.input_lookahead.len());
         let mut limits = state_limits(n_states, dof);
         // Fast references (the paper timings turn at up to 49 rad/s) widen the velocity limits
         // to twice the reference's largest value.
@@ -272,19 +304,22 @@ impl Setup {
             hi.extend(self.state_limits().iter().map(|&v| v as f32));
         }
         let mut lo: Vec<f32> = hi.iter().map(|v| -v).collect();
-        if self.config.normalize_actions {
-            lo.extend(std::iter::repeat_n(-1.0f32, self.n_cables));
-            hi.extend(std::iter::repeat_n(1.0f32, self.n_cables));
-        } else {
-            lo.extend(self.low.iter().map(|&v| v as f32));
-            hi.extend(self.high.iter().map(|&v| v as f32));
+        // Reference inputs ahead, then the previous action: each in the action box's units.
+        for _ in 0..=self.config.input_lookahead.len() {
+            if self.config.action_mode.unit_box() {
+                lo.extend(std::iter::repeat_n(-1.0f32, self.n_cables));
+                hi.extend(std::iter::repeat_n(1.0f32, self.n_cables));
+            } else {
+                lo.extend(self.low.iter().map(|&v| v as f32));
+                hi.extend(self.high.iter().map(|&v| v as f32));
+            }
         }
         (lo, hi)
     }
 
     /// Bounds of the action box in the configured units.
     pub fn action_bounds(&self) -> (Vec<f32>, Vec<f32>) {
-        if self.config.normalize_actions {
+        if self.config.action_mode.unit_box() {
             (vec![-1.0; self.n_cables], vec![1.0; self.n_cables])
         } else {
             (
@@ -311,46 +346,60 @@ impl Setup {
         (2.0 * u - lo - hi) / (hi - lo)
     }
 
-    /// The previous action at a reset: the task's initial rest lengths in the action units.
+    /// The previous action at a reset: the task's initial rest lengths in the action units
+    /// (residual: their offset from the reference input at step 0).
     pub fn initial_action(&self, prev_action: &mut [f64]) {
+        let reference = self.task.reference_input(0);
         for (j, a) in prev_action.iter_mut().enumerate().take(self.n_cables) {
             let u = self.task.initial_rest_lengths[j];
-            *a = if self.config.normalize_actions {
-                self.to_normalized(j, u).clamp(-1.0, 1.0)
-            } else {
-                u.clamp(self.low[j], self.high[j])
+            *a = match self.config.action_mode {
+                ActionMode::Normalized => self.to_normalized(j, u).clamp(-1.0, 1.0),
+                ActionMode::Metres => u.clamp(self.low[j], self.high[j]),
+                ActionMode::Residual => ((u - reference[j]) / self.config.residual_scale).clamp(-1.0, 1.0),
             };
         }
     }
 
-    /// Turn a finite action (the configured units, length `n_cables`) into rest lengths (m):
-    /// out-of-range entries are clipped into the action box. `prev_action` becomes the
-    /// clipped action. Returns the clipped count and the mean squared change of the
-    /// normalised action.
-    pub fn apply_action(&self, action: &[f32], prev_action: &mut [f64], rest_lengths: &mut [f64]) -> (u32, f64) {
+    /// Turn a finite action for control step `k` (the configured units, length `n_cables`)
+    /// into rest lengths (m): out-of-range entries are clipped into the action box (residual:
+    /// into [-1, 1], then the rest length into the rest-length box). `prev_action` becomes
+    /// the clipped action. Returns the clipped count (an entry clipped at either stage counts
+    /// once) and the mean squared change of the normalised (residual: residual) action.
+    pub fn apply_action(
+        &self,
+        k: usize,
+        action: &[f32],
+        prev_action: &mut [f64],
+        rest_lengths: &mut [f64],
+    ) -> (u32, f64) {
         let m = self.n_cables;
+        let mode = self.config.action_mode;
+        let reference = self.task.reference_input(k);
         let mut clipped = 0u32;
         let mut rate = 0.0;
         for j in 0..m {
             let a = f64::from(action[j]);
-            let (lo, hi) = if self.config.normalize_actions {
+            let (lo, hi) = if mode.unit_box() {
                 (-1.0, 1.0)
             } else {
                 (self.low[j], self.high[j])
             };
             let c = a.clamp(lo, hi);
-            if c != a {
-                clipped += 1;
-            }
-            rest_lengths[j] = if self.config.normalize_actions {
-                self.to_metres(j, c)
-            } else {
-                c
+            let mut was_clipped = c != a;
+            rest_lengths[j] = match mode {
+                ActionMode::Normalized => self.to_metres(j, c),
+                ActionMode::Metres => c,
+                ActionMode::Residual => {
+                    let u = reference[j] + self.config.residual_scale * c;
+                    let inside = u.clamp(self.low[j], self.high[j]);
+                    was_clipped |= inside != u;
+                    inside
+                }
             };
-            let (now, before) = if self.config.normalize_actions {
-                (c, prev_action[j])
-            } else {
-                (self.to_normalized(j, c), self.to_normalized(j, prev_action[j]))
+            clipped += u32::from(was_clipped);
+            let (now, before) = match mode {
+                ActionMode::Normalized | ActionMode::Residual => (c, prev_action[j]),
+                ActionMode::Metres => (self.to_normalized(j, c), self.to_normalized(j, prev_action[j])),
             };
             rate += (now - before) * (now - before);
             prev_action[j] = c;
@@ -359,8 +408,9 @@ impl Setup {
     }
 
     /// Write the observation of state `x` at step `k` after `prev_action` into `out` (length
-    /// `obs_dim`): state, reference samples ahead, previous action; the state clipped into
-    /// the observation box.
+    /// `obs_dim`): state, reference samples ahead, reference inputs ahead (normalised to the
+    /// rest-length box, metres in metres mode), previous action; the state clipped into the
+    /// observation box.
     pub fn observe(&self, x: &[f64], k: usize, prev_action: &[f64], out: &mut [f32]) {
         let limits = self.state_limits();
         let n = self.n_states;
@@ -374,9 +424,21 @@ impl Setup {
                 o[i] = r[i].clamp(-limits[i], limits[i]) as f32;
             }
         }
-        let o = &mut out[n * (1 + self.config.lookahead.len())..];
-        for j in 0..self.n_cables {
-            o[j] = prev_action[j] as f32;
+        let m = self.n_cables;
+        let mut at = n * (1 + self.config.lookahead.len());
+        for &ahead in &self.config.input_lookahead {
+            let u = self.task.reference_input(k + ahead);
+            for j in 0..m {
+                out[at + j] = if self.config.action_mode.unit_box() {
+                    self.to_normalized(j, u[j]).clamp(-1.0, 1.0) as f32
+                } else {
+                    u[j] as f32
+                };
+            }
+            at += m;
+        }
+        for j in 0..m {
+            out[at + j] = prev_action[j] as f32;
         }
     }
 
@@ -554,7 +616,7 @@ impl BendTask {
         let cfg = &setup.config;
         let m = setup.n_cables;
         let mut u = [0.0f64; ultraspine_core::MAX_CABLES];
-        let (clipped, rate) = setup.apply_action(action, &mut self.prev_action, &mut u[..m]);
+        let (clipped, rate) = setup.apply_action(self.k, action, &mut self.prev_action, &mut u[..m]);
         let u = &u[..m];
         self.rest_lengths.copy_from_slice(u);
         self.clipped_total += u64::from(clipped);

@@ -54,6 +54,15 @@ pub fn to_py(e: SpineError) -> PyErr {
     }
 }
 
+/// An environment keyword argument refused by [`crate::options::EnvOptions`]: a wrong type or
+/// an unknown argument is a `TypeError`, a value out of range a `ValueError`.
+pub fn options_to_py(e: crate::options::OptionsError) -> PyErr {
+    match e {
+        crate::options::OptionsError::Type(m) => pyo3::exceptions::PyTypeError::new_err(m),
+        crate::options::OptionsError::Value(m) => PyValueError::new_err(m),
+    }
+}
+
 /// `ValueError` for a bad argument of this crate's own making.
 pub fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())

@@ -21,6 +21,7 @@ mod bench;
 mod bend;
 mod errors;
 mod mlp;
+mod options;
 mod policies;
 mod render;
 
@@ -34,8 +35,9 @@ use pyo3::types::PyDict;
 use serde::{Deserialize, Serialize};
 use ultraspine_core::{Spine, SpineParams, StaticsOptions, Task, TaskName};
 
-use bend::{BendTask, Config, Setup, Snapshot, StepReport};
-use errors::{to_py, value_error};
+use bend::{BendTask, Setup, Snapshot, StepReport};
+use errors::{options_to_py, to_py, value_error};
+use options::EnvOptions;
 
 fn matrix<'py>(py: Python<'py>, rows: usize, cols: usize, data: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     Ok(Array2::from_shape_vec((rows, cols), data)
@@ -340,34 +342,13 @@ fn linearization<'py>(
 // ---------------------------------------------------------------------------------------------
 // BendTask and BendTaskBatch
 
-#[allow(clippy::too_many_arguments)]
-fn config(
-    task: &str,
-    vertebrae: usize,
-    noise: bool,
-    normalize_actions: bool,
-    action_margin: f64,
-    lookahead: Vec<usize>,
-    position_weight: f64,
-    angle_weight: f64,
-    action_rate_weight: f64,
-    termination_penalty: f64,
-    collision_distance: f64,
-) -> PyResult<Arc<Setup>> {
-    let c = Config {
-        task: task.into(),
-        vertebrae,
-        noise,
-        normalize_actions,
-        action_margin,
-        lookahead,
-        position_weight,
-        angle_weight,
-        action_rate_weight,
-        termination_penalty,
-        collision_distance,
-    };
-    Ok(Arc::new(Setup::new(c).map_err(to_py)?))
+/// The setup of a `BendTask` / `BendTaskBatch`: `model` (`"2d"` or `"3d"`) and the
+/// environments' keyword arguments as a JSON object ([`EnvOptions`]).
+fn setup_from_options(model: &str, options: &str) -> PyResult<Arc<Setup>> {
+    let config = EnvOptions::from_json(options)
+        .and_then(|o| o.config(model))
+        .map_err(options_to_py)?;
+    Ok(Arc::new(Setup::new(config).map_err(to_py)?))
 }
 
 fn bad_action(index: usize, value: f32, env: Option<usize>) -> PyErr {
@@ -437,36 +418,13 @@ pub struct PyBendTask {
 
 #[pymethods]
 impl PyBendTask {
+    /// `BendTask(model, options="{}")`: `model` `"2d"` or `"3d"`, `options` the environments'
+    /// keyword arguments as a JSON object (unknown or mistyped ones are a TypeError, values
+    /// out of range a ValueError, each naming the argument; see `ENV_DEFAULTS`).
     #[new]
-    #[pyo3(signature = (task, vertebrae, noise, normalize_actions, action_margin, lookahead,
-        position_weight, angle_weight, action_rate_weight, termination_penalty, collision_distance))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        task: &str,
-        vertebrae: usize,
-        noise: bool,
-        normalize_actions: bool,
-        action_margin: f64,
-        lookahead: Vec<usize>,
-        position_weight: f64,
-        angle_weight: f64,
-        action_rate_weight: f64,
-        termination_penalty: f64,
-        collision_distance: f64,
-    ) -> PyResult<Self> {
-        let setup = config(
-            task,
-            vertebrae,
-            noise,
-            normalize_actions,
-            action_margin,
-            lookahead,
-            position_weight,
-            angle_weight,
-            action_rate_weight,
-            termination_penalty,
-            collision_distance,
-        )?;
+    #[pyo3(signature = (model, options = "{}"))]
+    fn new(model: &str, options: &str) -> PyResult<Self> {
+        let setup = setup_from_options(model, options)?;
         Ok(Self {
             inner: BendTask::new(setup).map_err(to_py)?,
         })
@@ -602,41 +560,15 @@ pub struct PyBendTaskBatch {
 
 #[pymethods]
 impl PyBendTaskBatch {
+    /// `BendTaskBatch(num_envs, max_episode_steps, model, options="{}")`, the options as for
+    /// `BendTask`.
     #[new]
-    #[pyo3(signature = (num_envs, max_episode_steps, task, vertebrae, noise, normalize_actions, action_margin,
-        lookahead, position_weight, angle_weight, action_rate_weight, termination_penalty, collision_distance))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        num_envs: usize,
-        max_episode_steps: Option<u64>,
-        task: &str,
-        vertebrae: usize,
-        noise: bool,
-        normalize_actions: bool,
-        action_margin: f64,
-        lookahead: Vec<usize>,
-        position_weight: f64,
-        angle_weight: f64,
-        action_rate_weight: f64,
-        termination_penalty: f64,
-        collision_distance: f64,
-    ) -> PyResult<Self> {
+    #[pyo3(signature = (num_envs, max_episode_steps, model, options = "{}"))]
+    fn new(num_envs: usize, max_episode_steps: Option<u64>, model: &str, options: &str) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(value_error("num_envs must be at least 1"));
         }
-        let setup = config(
-            task,
-            vertebrae,
-            noise,
-            normalize_actions,
-            action_margin,
-            lookahead,
-            position_weight,
-            angle_weight,
-            action_rate_weight,
-            termination_penalty,
-            collision_distance,
-        )?;
+        let setup = setup_from_options(model, options)?;
         let first = BendTask::new(setup).map_err(to_py)?;
         Ok(Self {
             envs: vec![first; num_envs],
@@ -953,6 +885,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InfeasiblePoseError", py.get_type::<errors::InfeasiblePoseError>())?;
     m.add("PluginError", py.get_type::<errors::PluginError>())?;
     m.add("TENSION_SCALE", render::TENSION_SCALE)?;
+    m.add("ENV_DEFAULTS", EnvOptions::defaults_json())?;
+    m.add("MAX_TASK_VERTEBRAE", options::MAX_TASK_VERTEBRAE)?;
     m.add("TASKS", TaskName::ALL.iter().map(|t| t.as_str()).collect::<Vec<_>>())?;
     m.add(
         "PARAMETERS",

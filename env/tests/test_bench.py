@@ -295,7 +295,7 @@ def test_core_run_episode_rejects_misuse():
         _core.run_episode("bend2d", "feedforward", steps=5, params={"mass": 1.0})
     with pytest.raises(ValueError, match="stiffness"):
         _core.run_episode("bend2d", "feedforward", steps=5, params={"stiffness": -1.0})
-    observer = _core.BendTask("bend3d", 3, False, True, 0.02, [1], 0.0, 0.0, 0.0, 0.0, 0.0)
+    observer = _core.BendTask("3d", '{"reference_lookahead": [1], "position_weight": 0.0}')
     with pytest.raises(ValueError, match="observer is a `bend3d` task"):
         _core.run_episode("bend2d", _Hold(), steps=5, observer=observer)
 

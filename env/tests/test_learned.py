@@ -3,6 +3,7 @@ SB3 MLP algorithm is exported and agrees with torch to float32 rounding, other n
 back to torch and say so, and networks that do not fit are refused with a message."""
 
 import json
+import shutil
 from pathlib import Path
 
 import gymnasium as gym
@@ -136,3 +137,65 @@ def test_a_rust_policy_pickles_with_its_weights_and_acts_the_same():
     obs = _observations(gym.make("ultraspine/Bend2D-v0"), 16)
     np.testing.assert_array_equal(copy.act(obs), policy.act(obs))
     assert (copy.name, copy.layer_shapes, copy.output) == (policy.native.name, policy.native.layer_shapes, "clip")
+
+
+ZOO_CONFIG = """!!python/object/apply:collections.OrderedDict
+- - - n_envs
+    - 8
+  - - normalize
+    - true
+  - - policy
+    - MlpPolicy
+"""
+
+
+def _zoo_run(tmp_path, with_normalizer=True):
+    """A model in RL Baselines3 Zoo's layout: <run>/<env>.zip, <run>/<env>/config.yml and
+    <run>/<env>/vecnormalize.pkl."""
+    run = tmp_path / "logs" / "ppo" / "ultraspine-Bend2D-v0_1"
+    sub = run / "ultraspine-Bend2D-v0"
+    sub.mkdir(parents=True)
+    model = run / "ultraspine-Bend2D-v0.zip"
+    shutil.copy(PPO_2D, model)
+    (sub / "config.yml").write_text(ZOO_CONFIG)
+    if with_normalizer:
+        shutil.copy(PPO_2D.parent / "vecnormalize.pkl", sub / "vecnormalize.pkl")
+    return model, sub
+
+
+def test_a_zoo_layout_model_is_evaluated_with_its_normaliser_in_the_subfolder(tmp_path):
+    """The normaliser in <run>/<env>/ is found and used: the copied shipped model scores
+    exactly the shipped (ultraspine train / make policy-results) evaluation."""
+    from ultraspine.cli import evaluate
+
+    model, sub = _zoo_run(tmp_path)
+    policy = SB3Policy(model)
+    assert policy.normalizer_path == sub / "vecnormalize.pkl"
+    shipped = json.loads((PPO_2D.parent / "result.json").read_text())["policy"]
+    assert evaluate(f"sb3:{model}", "bend2d") == shipped
+    out = tmp_path / "bench"
+    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--steps", "5", "--out", str(out),
+                 "--no-progress"]) == 0
+    r = json.loads((out / "bend2d" / "sb3-ultraspine-Bend2D-v0.json").read_text())
+    assert r["normalizer"] == str(sub / "vecnormalize.pkl")
+
+
+def test_a_model_whose_normaliser_is_missing_is_refused_and_an_explicit_one_is_taken(tmp_path, capsys):
+    from ultraspine.policies import MissingNormalizerError
+
+    model, sub = _zoo_run(tmp_path, with_normalizer=False)
+    with pytest.raises(MissingNormalizerError, match="trained with observation normalisation"):
+        SB3Policy(model)
+    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--out", str(tmp_path / "o"),
+                 "--no-progress"]) == 2
+    assert "config.yml: normalize" in capsys.readouterr().err
+    stats = PPO_2D.parent / "vecnormalize.pkl"
+    explicit = SB3Policy(model, normalizer=stats)
+    assert explicit.normalizer_path == stats
+    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}@{stats}", "--steps", "3",
+                 "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+    with pytest.raises(MissingNormalizerError, match="no normaliser"):
+        SB3Policy(model, normalizer=tmp_path / "nothing.pkl")
+    # A Zoo run that did not normalise needs none.
+    (sub / "config.yml").write_text(ZOO_CONFIG.replace("    - true", "    - false"))
+    assert SB3Policy(model).normalizer_path is None

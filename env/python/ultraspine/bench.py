@@ -9,7 +9,10 @@ resolves policy specifications, loops over episodes and writes the results.
 Policy specifications (``--policy``):
 
 * ``smoothing-mpc``, ``reference-mpc``, ``feedforward``, ``zero-change``: the built-ins;
-* ``sb3:PATH.zip``: a stable-baselines3 model (with ``vecnormalize.pkl`` beside it, if any);
+* ``sb3:PATH.zip``: a stable-baselines3 model, with its ``vecnormalize.pkl`` beside it or in
+  RL Baselines3 Zoo's layout (``<run>/<env>/vecnormalize.pkl``), or the one given by
+  ``sb3:PATH.zip@NORMALIZER.pkl``; a Zoo run that normalised but whose statistics are missing is
+  refused;
 * ``rllib:PATH``: an RLlib checkpoint of ``ultraspine train --backend rllib`` (needs Ray);
   both evaluated in Rust (``--inference rust``, the default where the network is a plain MLP:
   the same row on every CPU) or through torch (``--inference torch``; the fallback for other
@@ -40,8 +43,8 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _core
-from .envs._base import DEFAULTS, core_arguments
-from .learned import INFERENCE, UnsupportedArchitecture
+from .envs._base import options_json, task_options
+from .learned import INFERENCE
 from .policies import CONTROLLERS
 
 #: The task names (product.md §5).
@@ -94,6 +97,7 @@ def slug(spec: str) -> str:
     if kind == "py":
         stem = rest.replace(":", ".")
     else:
+        rest = rest.partition("@")[0]  # a learned policy's explicit normaliser is not its name
         stem = Path(rest.rstrip("/")).stem or Path(rest.rstrip("/")).name
     return f"{kind}-" + re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
 
@@ -116,17 +120,13 @@ class Resolved:
 def _observer(task: str, vertebrae: int, env_kwargs: dict[str, Any] | None) -> Any:
     """The BendTask whose observation and action units a Python policy uses: the one
     ``gym.make`` would build with ``env_kwargs``, on ``task``."""
-    kw = {**DEFAULTS, **(env_kwargs or {})}
-    unknown = set(kw) - set(DEFAULTS)
-    if unknown:
-        raise BenchError(f"env_kwargs has unknown keys {sorted(unknown)}")
     # Timing, variant and noise are the episode's; the rest is validated as the environments do.
-    kw.update(timing="default", variant="physical", noise=False)
+    kw = {**(env_kwargs or {}), **task_options(task), "noise": False}
+    model = task[4:6]
     try:
-        args = core_arguments(task[4:6], vertebrae, kw)
-    except ValueError as e:
+        return _core.BendTask(model, options_json(kw, vertebrae if model == "3d" else None))
+    except (TypeError, ValueError) as e:
         raise BenchError(f"env_kwargs: {e}") from e
-    return _core.BendTask(task, *args[1:])
 
 
 def _check_shapes(name: str, obs_shape, act_shape, observer) -> None:
@@ -165,7 +165,7 @@ def _learned(spec: str, policy: Any, observer: Any, kind: str, obs_shape, act_sh
     """A learned policy: run as its Rust ``MlpPolicy`` when it has one (no call back into
     Python), else as the Python object (torch)."""
     _check_shapes(spec, obs_shape, act_shape, observer)
-    info = {"inference": policy.inference}
+    info = {"inference": policy.inference, "env_kwargs": dict(policy.env_kwargs)}
     if policy.fallback_reason:
         info["inference_fallback_reason"] = policy.fallback_reason
     if kind == "sb3":
@@ -199,8 +199,9 @@ def resolve(spec: str, task: str, vertebrae: int = 3, inference: str = "auto") -
     if kind == "sb3":
         from .policies import SB3Policy
 
-        policy = SB3Policy(rest, inference=inference)
-        observer = _observer(task, vertebrae, None)
+        model, at, norm = rest.partition("@")
+        policy = SB3Policy(model, inference=inference, normalizer=norm if at else None)
+        observer = _observer(task, vertebrae, policy.env_kwargs)
         return _learned(spec, policy, observer, "sb3", policy.observation_shape, policy.action_shape)
     if kind == "rllib":
         try:
@@ -208,7 +209,7 @@ def resolve(spec: str, task: str, vertebrae: int = 3, inference: str = "auto") -
         except ImportError as e:
             raise BenchError(f"rllib: policies need Ray RLlib (pip install 'ultraspine[ray]'): {e}") from e
         policy = RLlibPolicy(rest, inference=inference)
-        observer = _observer(task, vertebrae, None)
+        observer = _observer(task, vertebrae, policy.env_kwargs)
         return _learned(spec, policy, observer, "rllib", policy.observation_space.shape, policy.action_space.shape)
     if kind == "py":
         obj = _python_object(rest)
@@ -432,9 +433,12 @@ def main(args) -> int:
         if args.episodes < 1:
             raise BenchError(f"--episodes must be >= 1, got {args.episodes}")
         params = parse_params(args.param)
+        check_run(task, args.vertebrae, args.seed, args.episodes, params, args.out)
         # Resolve every policy first: a typo or a wrong plugin fails before hours of MPC.
         resolved = [resolve(spec, task, args.vertebrae, args.inference) for spec in dict.fromkeys(args.policy)]
-    except (BenchError, FileNotFoundError, ImportError, _core.PluginError, UnsupportedArchitecture) as e:
+    except (ValueError, FileNotFoundError, ImportError, _core.PluginError) as e:
+        # BenchError, PluginError and UnsupportedArchitecture are ValueErrors: every refusal
+        # of a policy or flag before anything runs.
         print(f"ultraspine bench: error: {e}", file=sys.stderr)
         return 2
     episode_steps = _core.Simulator(task, args.vertebrae).episode_steps
@@ -480,6 +484,36 @@ def main(args) -> int:
     if interrupted:
         return 130
     return 1 if failed else 0
+
+
+#: Seeds are unsigned 64-bit integers (the ChaCha streams' seeds).
+SEED_RANGE = (0, 2**64 - 1)
+
+
+def check_run(task: str, vertebrae: int, seed: int, episodes: int, params: dict[str, float], out: str | Path) -> None:
+    """Refuse, before anything runs, what would fail every episode or lose the results: a
+    vertebra count, seed or parameter the task cannot take, an output path under a file.
+    Raises :class:`BenchError` naming the flag."""
+    if task.startswith("bend3d") and not 1 <= vertebrae <= _core.MAX_TASK_VERTEBRAE:
+        raise BenchError(f"--vertebrae must be in 1..={_core.MAX_TASK_VERTEBRAE} for {task}, got {vertebrae}")
+    last = int(seed) + int(episodes) - 1
+    if not (SEED_RANGE[0] <= int(seed) and last <= SEED_RANGE[1]):
+        raise BenchError(f"--seed must be in 0..={SEED_RANGE[1]} (with --episodes {episodes}: up to {last}), got {seed}")
+    for key, value in params.items():
+        if not np.isfinite(value):
+            raise BenchError(f"--param {key}: must be finite, got {value}")
+    try:
+        # One step of the cheapest policy builds the task with these parameters as the run
+        # will (cached for it), so a parameter the model refuses fails here, by name.
+        _core.run_episode(task, "zero-change", vertebrae=vertebrae, steps=1, params=params)
+    except ValueError as e:
+        raise BenchError(f"--param: {e}") from None
+    path = Path(out)
+    for parent in (path, *path.parents):
+        if parent.exists():
+            if not parent.is_dir():
+                raise BenchError(f"--out {out}: {parent} is a file, not a directory")
+            break
 
 
 def command_line(args) -> str:

@@ -109,8 +109,17 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     n_envs = args.n_envs if args.n_envs else (8 if args.algo == "ppo" else 1)
+    env_kwargs = {"action_mode": args.action_mode}
+    if args.resume:
+        from .learned import check_action_mode, metadata_path, read_metadata
+
+        try:
+            check_action_mode(read_metadata(metadata_path(args.resume)), args.action_mode, str(args.resume))
+        except ValueError as e:
+            print(f"ultraspine train: error: {e} (give the same --action-mode to resume)", file=sys.stderr)
+            return 2
     venv = VecMonitor(
-        SB3VecEnv(gym.make_vec(TASK_IDS[args.task], num_envs=n_envs)),
+        SB3VecEnv(gym.make_vec(TASK_IDS[args.task], num_envs=n_envs, **env_kwargs)),
         filename=str(out / "monitor.csv"),
     )
     venv.seed(args.seed)
@@ -148,6 +157,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     wall = time.time() - t0
     path = out / f"{args.algo}_{args.task}.zip"
     model.save(path)
+    from .learned import metadata_path, write_metadata
+
+    write_metadata(metadata_path(path), args.task, env_kwargs)
     if isinstance(venv, VecNormalize):
         venv.save(str(out / "vecnormalize.pkl"))
     venv.close()
@@ -163,7 +175,9 @@ def cmd_train(args: argparse.Namespace) -> int:
         "command": f"ultraspine train --algo {args.algo} --task {args.task} --timesteps {args.timesteps} "
         f"--n-envs {n_envs} --seed {args.seed} --out {args.out}"
         + (f" --resume {args.resume}" if args.resume else "")
-        + (f" --learning-rate {args.learning_rate}" if args.learning_rate is not None else ""),
+        + (f" --learning-rate {args.learning_rate}" if args.learning_rate is not None else "")
+        + (f" --action-mode {args.action_mode}" if args.action_mode != "normalized" else ""),
+        "env_kwargs": env_kwargs,
     }
     if args.eval:
         result.update(shipped_result(f"sb3:{path}", args.task))
@@ -229,6 +243,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from .learned import UnsupportedArchitecture
 
     spec = args.model if ":" in args.model else f"sb3:{args.model}"
+    if args.normalizer:
+        spec += f"@{args.normalizer}"
     try:
         if args.write:
             result = shipped_result(spec, args.task, args.episodes, args.seed)
@@ -278,6 +294,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--normalize", action=argparse.BooleanOptionalAction, default=True,
                    help="VecNormalize observations and rewards (statistics saved with the model)")
     t.add_argument("--eval", action=argparse.BooleanOptionalAction, default=True, help="evaluate after training")
+    t.add_argument("--action-mode", choices=("normalized", "residual", "metres"), default="normalized",
+                   help="the environments' action_mode (recorded beside the model; residual: a correction "
+                        "around the reference input)")
     t.set_defaults(func=cmd_train)
     e = sub.add_parser("evaluate", help="tracking errors of a saved model and of the baselines (benchmark runner)")
     e.add_argument("--model", required=True, help="an SB3 .zip, or any --policy of `ultraspine bench` (rllib:DIR, ...)")
@@ -287,6 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--threads", type=int, default=1)
     e.add_argument("--inference", choices=("auto", "rust", "torch"), default="auto",
                    help="learned policies: Rust (the same bits on every CPU) or torch")
+    e.add_argument("--normalizer", default=None, metavar="VECNORMALIZE.pkl",
+                   help="the model's observation statistics (default: beside it, or RL Zoo's <run>/<env>/)")
     e.add_argument("--write", default=None, metavar="RESULT.json",
                    help="update the evaluated part of a result.json (policy, baselines, ratios; rust path)")
     e.set_defaults(func=cmd_evaluate)

@@ -247,6 +247,53 @@ def is_current(header: dict[str, Any], model_sha: str, normalizer_sha: str | Non
     )
 
 
+#: The environment kwargs a model was trained with, stored beside it by ``ultraspine train``
+#: (SB3: ``NAME.env.json`` beside ``NAME.zip``; RLlib: ``ultraspine_env.json`` in the checkpoint).
+#: Only the kwargs that change what a policy sees or does are recorded.
+RECORDED_KWARGS = ("action_mode", "residual_scale", "reference_lookahead", "reference_input_lookahead", "action_margin")
+
+
+def metadata_path(model_path: str | Path) -> Path:
+    """Where the environment kwargs of an SB3 model are recorded: ``NAME.env.json``."""
+    p = Path(model_path)
+    return p.with_name(p.stem + ".env.json")
+
+
+def write_metadata(path: str | Path, task: str, env_kwargs: dict[str, Any]) -> None:
+    """Record the task and the (recorded) environment kwargs a model was trained with."""
+    kept = {k: (list(v) if isinstance(v, tuple) else v) for k, v in env_kwargs.items() if k in RECORDED_KWARGS}
+    Path(path).write_text(json.dumps({"task": task, "env_kwargs": kept}, indent=2, sort_keys=True) + "\n")
+
+
+def read_metadata(path: str | Path) -> dict[str, Any]:
+    """The recorded environment kwargs (empty for a model without a record: the defaults);
+    ValueError for a record that is not one."""
+    path = Path(path)
+    if not path.is_file():
+        return {}
+    try:
+        record = json.loads(path.read_text())
+        kwargs = record["env_kwargs"]
+    except (json.JSONDecodeError, KeyError, TypeError) as e:
+        raise ValueError(f"{path}: not an ultraspine environment record ({e})") from e
+    if not isinstance(kwargs, dict) or set(kwargs) - set(RECORDED_KWARGS):
+        raise ValueError(f"{path}: env_kwargs must be an object with keys among {', '.join(RECORDED_KWARGS)}")
+    return kwargs
+
+
+def check_action_mode(recorded: dict[str, Any], wanted: str | None, where: str) -> None:
+    """Refuse a model trained in another action mode than ``wanted`` (None: no check): its
+    actions would mean other rest lengths."""
+    if wanted is None:
+        return
+    trained = recorded.get("action_mode", "normalized")
+    if trained != wanted:
+        raise ValueError(
+            f"{where} was trained with action_mode={trained!r}; it cannot act in action_mode={wanted!r} "
+            f"(its actions would mean other rest lengths)"
+        )
+
+
 def rllib_network(module, where: str = "checkpoint") -> dict[str, Any]:
     """The exportable network of a new-API-stack RLlib PPO RLModule (MLP actor encoder, MLP
     pi head, diagonal Gaussian): the pi head's mean rows only. Raises
@@ -289,4 +336,9 @@ __all__ = [
     "load_export",
     "build",
     "is_current",
+    "RECORDED_KWARGS",
+    "metadata_path",
+    "write_metadata",
+    "read_metadata",
+    "check_action_mode",
 ]

@@ -45,6 +45,62 @@ class ControllerPolicy:
         return u.astype(np.float32)
 
 
+class MissingNormalizerError(FileNotFoundError):
+    """A model trained with observation normalisation whose statistics cannot be found:
+    evaluating it without them would score a different (and much worse) policy."""
+
+
+def _zoo_normalize(config: Path) -> bool | None:
+    """Whether an RL Baselines3 Zoo ``config.yml`` says the run normalised (its
+    ``normalize`` hyperparameter: ``true``, or a dict of VecNormalize kwargs); None if it does
+    not say. Zoo writes the hyperparameters as a YAML list of ``[key, value]`` pairs, with
+    Python tags a safe YAML loader refuses, so the pair is read from the text."""
+    import re
+
+    lines = config.read_text(errors="replace").splitlines()
+    for i, line in enumerate(lines[:-1]):
+        if re.fullmatch(r"(-\s+)+['\"]?normalize['\"]?", line.strip()):
+            value = lines[i + 1].strip().removeprefix("-").strip().strip("'\"")
+            if value.lower() in ("false", "none", "null", ""):
+                return False
+            # A dict of VecNormalize kwargs: observations are normalised unless it says not.
+            return not re.search(r"norm_obs['\"]?\s*:\s*false", value, re.IGNORECASE)
+    return None
+
+
+def find_normalizer(model: Path, explicit: str | Path | None = None) -> Path | None:
+    """The ``vecnormalize.pkl`` of an SB3 model: ``explicit`` if given (it must exist); else
+    beside the model (``ultraspine train``), else in the one subfolder of the model's folder
+    that holds one (RL Baselines3 Zoo: ``<run>/<env>/vecnormalize.pkl``); else None.
+    Raises :class:`MissingNormalizerError` when none is found but a Zoo ``config.yml`` beside
+    or under the model's folder says the run normalised."""
+    if explicit is not None:
+        p = Path(explicit)
+        if not p.is_file():
+            raise MissingNormalizerError(f"no normaliser (vecnormalize.pkl) at {p}")
+        return p
+    folder = model.parent
+    beside = folder / "vecnormalize.pkl"
+    if beside.is_file():
+        return beside
+    nested = sorted(folder.glob("*/vecnormalize.pkl"))
+    if len(nested) == 1:
+        return nested[0]
+    if len(nested) > 1:
+        raise MissingNormalizerError(
+            f"{model}: several normalisers under {folder} ({', '.join(str(n) for n in nested)}); give one "
+            f"explicitly (sb3:{model}@PATH.pkl, or normalizer=PATH)"
+        )
+    for config in [folder / "config.yml", *sorted(folder.glob("*/config.yml"))]:
+        if config.is_file() and _zoo_normalize(config):
+            raise MissingNormalizerError(
+                f"{model} was trained with observation normalisation ({config}: normalize) but no "
+                f"vecnormalize.pkl is beside it or in a subfolder; evaluating it without its statistics would "
+                f"score another policy. Give the file: sb3:{model}@PATH.pkl (or normalizer=PATH)"
+            )
+    return None
+
+
 class SB3Policy:
     """A saved SB3 model (``ppo_*.zip`` / ``sac_*.zip`` / ``td3_*.zip``, with the
     ``vecnormalize.pkl`` beside it if any) as ``act(obs)``, deterministic, in the environment's
@@ -62,11 +118,25 @@ class SB3Policy:
     ``fallback_reason`` (why torch runs under ``"auto"``, else None), ``native`` (the
     ``_core.MlpPolicy``, or None), ``normalizer_path`` (or None), ``observation_shape``,
     ``action_shape``.
+
+    ``action_mode``: if given, the mode the caller will act in; a model trained in another
+    (recorded in ``NAME.env.json`` by ``ultraspine train``) is refused with a ValueError.
+    ``env_kwargs`` holds the recorded kwargs (the benchmark observes with them).
+
+    ``normalizer``: the ``vecnormalize.pkl`` to use; by default :func:`find_normalizer`
+    looks beside the model and in the RL Baselines3 Zoo layout, and refuses a model whose
+    Zoo ``config.yml`` says it was trained with one that cannot be found.
     """
 
     _ALGOS = ("PPO", "SAC", "TD3", "A2C")
 
-    def __init__(self, path: str | Path, inference: str = "auto"):
+    def __init__(
+        self,
+        path: str | Path,
+        inference: str = "auto",
+        normalizer: str | Path | None = None,
+        action_mode: str | None = None,
+    ):
         from . import learned
 
         path = Path(path)
@@ -76,8 +146,11 @@ class SB3Policy:
             raise FileNotFoundError(f"no stable-baselines3 model at {path}")
         self.name = f"sb3:{path}"
         self.path = path
-        stats = path.parent / "vecnormalize.pkl"
-        self.normalizer_path: Path | None = stats if stats.exists() else None
+        #: The environment kwargs the model was trained with (``ultraspine train`` records
+        #: them in ``NAME.env.json``; none recorded: the defaults).
+        self.env_kwargs: dict = learned.read_metadata(learned.metadata_path(path))
+        learned.check_action_mode(self.env_kwargs, action_mode, str(path))
+        self.normalizer_path: Path | None = find_normalizer(path, normalizer)
         self.native = None
         self.fallback_reason: str | None = None
         self.model = None
@@ -175,4 +248,4 @@ class SB3Policy:
         return self.model.predict(obs, deterministic=True)[0]
 
 
-__all__ = ["ControllerPolicy", "SB3Policy", "CONTROLLERS"]
+__all__ = ["ControllerPolicy", "SB3Policy", "CONTROLLERS", "MissingNormalizerError", "find_normalizer"]

@@ -183,12 +183,17 @@ class RLlibPolicy:
     requires it, ``"torch"`` forces torch.
     """
 
-    def __init__(self, path: str | Path, module_id: str | None = None, inference: str = "auto"):
+    def __init__(
+        self, path: str | Path, module_id: str | None = None, inference: str = "auto", action_mode: str | None = None
+    ):
         from . import learned
 
         if inference not in learned.INFERENCE:
             raise ValueError(f"inference must be one of {', '.join(learned.INFERENCE)}, got {inference!r}")
         ckpt = checkpoint_dir(path)
+        #: The environment kwargs the checkpoint was trained with (``ultraspine_env.json``).
+        self.env_kwargs: dict = learned.read_metadata(ckpt / RLLIB_METADATA)
+        learned.check_action_mode(self.env_kwargs, action_mode, str(ckpt))
         require_ray()
         from ray.rllib.core import DEFAULT_MODULE_ID, Columns
         from ray.rllib.core.rl_module.rl_module import RLModule
@@ -336,6 +341,11 @@ def _plot_progress(rows: list[dict], png: Path, title: str) -> None:
     fig.tight_layout()
     fig.savefig(png)
     plt.close(fig)
+
+
+#: The record of the environment kwargs inside an RLlib checkpoint (see
+#: :data:`ultraspine.learned.RECORDED_KWARGS`).
+RLLIB_METADATA = "ultraspine_env.json"
 
 
 def build_config(
@@ -502,6 +512,7 @@ def train(
     evaluate: bool = True,
     progress_bar: bool = True,
     command: str | None = None,
+    env_kwargs: dict | None = None,
 ) -> dict:
     """Train PPO on RLlib until ``timesteps`` environment steps are sampled; writes
     ``out/checkpoint/``, ``out/progress.csv``, ``out/learning_curve.png`` and
@@ -511,7 +522,8 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
     # Each update gathers at most `timesteps` steps (short runs), at least one fragment per env.
     batch = max(min(RLLIB_PPO_DEFAULTS["train_batch_size"], timesteps), max(1, env_runners) * envs_per_runner)
-    config = build_config(task, seed, env_runners, envs_per_runner, learning_rate, normalize, batch)
+    env_kwargs = dict(env_kwargs or {})
+    config = build_config(task, seed, env_runners, envs_per_runner, learning_rate, normalize, batch, env_kwargs)
     started = connect(ray_address)
     try:
         t_build = time.time()
@@ -520,6 +532,9 @@ def train(
             build_s = time.time() - t_build
             rows, sampled, wall = _train_loop(algo, timesteps, out / "progress.csv", progress_bar, task)
             ckpt = Path(algo.save_to_path(str(out / "checkpoint")))
+            from .learned import write_metadata
+
+            write_metadata(ckpt / RLLIB_METADATA, task, env_kwargs)
         finally:
             algo.stop()
     finally:
@@ -571,6 +586,7 @@ def cmd_train_rllib(args) -> int:
         + (f" --ray-address {args.ray_address}" if args.ray_address else "")
         + (f" --learning-rate {args.learning_rate}" if args.learning_rate is not None else "")
         + ("" if args.normalize else " --no-normalize")
+        + (f" --action-mode {args.action_mode}" if args.action_mode != "normalized" else "")
     )
     try:
         require_ray()
@@ -588,6 +604,7 @@ def cmd_train_rllib(args) -> int:
             evaluate=args.eval,
             progress_bar=args.progress_bar,
             command=command,
+            env_kwargs={"action_mode": args.action_mode},
         )
     except (RayUnavailableError, RayConnectionError) as e:
         print(f"ultraspine train: error: {e}", file=sys.stderr)

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any
-
+import json
+import math
 import time
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -12,63 +13,45 @@ from gymnasium import spaces
 
 from .. import _core
 
-#: The default kwargs of both environments (the 3D env adds ``vertebrae``).
-DEFAULTS: dict[str, Any] = {
-    "timing": "default",
-    "variant": "physical",
-    "noise": False,
-    "action_mode": "normalized",
-    "action_margin": 0.02,
-    "reference_lookahead": (1, 10, 50),
-    "position_weight": 100.0,
-    "angle_weight": 10.0,
-    "action_rate_weight": 0.01,
-    "termination_penalty": 1000.0,
-    "collision_distance": 0.005,
-    "reset_noise_scale": 0.0,
-}
+#: The default kwargs of both environments (the 3D env adds ``vertebrae``), from the Rust
+#: options struct, the one place they are written (``env/src/options.rs``).
+DEFAULTS: dict[str, Any] = {k: v for k, v in json.loads(_core.ENV_DEFAULTS).items() if k != "vertebrae"}
 
 _NON_INTERACTIVE = {"agg", "pdf", "ps", "svg", "pgf", "cairo", "template"}
 
 TERMINATION_REASONS = ("", "collision", "euler_singularity", "non_finite_state", "out_of_bounds")
 
 
-def task_name(model: str, timing: str, variant: str) -> str:
-    """The core's task name of a model (``"2d"``/``"3d"``), timing and variant."""
-    if timing not in ("default", "paper"):
-        raise ValueError(f"timing must be 'default' or 'paper', got {timing!r}")
-    if variant not in ("physical", "legacy"):
-        raise ValueError(f"variant must be 'physical' or 'legacy', got {variant!r}")
-    if variant == "legacy" and timing != "paper":
-        raise ValueError("the legacy variant exists with the paper timing only (timing='paper')")
-    name = f"bend{model}"
-    if variant == "legacy":
-        return name + "-legacy"
-    return name + ("-paper" if timing == "paper" else "")
+def _plain(value: Any) -> Any:
+    """numpy scalars as the Python values they hold (json cannot write them); anything else
+    json cannot write is a TypeError naming its type."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"a keyword argument of type {type(value).__name__} is not a number, bool, string or list")
 
 
-def core_arguments(model: str, vertebrae: int, kw: dict[str, Any]) -> tuple:
-    """Positional arguments of ``_core.BendTask`` / ``BendTaskBatch`` (after the batch's own)."""
-    if kw["action_mode"] not in ("normalized", "metres"):
-        raise ValueError(f"action_mode must be 'normalized' or 'metres', got {kw['action_mode']!r}")
-    lookahead = [int(k) for k in kw["reference_lookahead"]]
-    if any(k < 0 for k in lookahead):
-        raise ValueError(f"reference_lookahead entries must be >= 0, got {lookahead}")
-    if not (np.isfinite(kw["reset_noise_scale"]) and kw["reset_noise_scale"] >= 0):
-        raise ValueError(f"reset_noise_scale must be finite and >= 0, got {kw['reset_noise_scale']}")
-    return (
-        task_name(model, kw["timing"], kw["variant"]),
-        int(vertebrae),
-        bool(kw["noise"]),
-        kw["action_mode"] == "normalized",
-        float(kw["action_margin"]),
-        lookahead,
-        float(kw["position_weight"]),
-        float(kw["angle_weight"]),
-        float(kw["action_rate_weight"]),
-        float(kw["termination_penalty"]),
-        float(kw["collision_distance"]),
-    )
+def options_json(kw: dict[str, Any], vertebrae: int | None = None) -> str:
+    """The environments' kwargs (and the 3D tasks' ``vertebrae``) as the JSON object that
+    ``_core.BendTask`` / ``BendTaskBatch`` take; Rust checks every type and range, so
+    ``noise="false"`` or ``vertebrae=2.5`` is a TypeError naming the argument, not a
+    coercion."""
+    options = dict(kw)
+    if vertebrae is not None:
+        options["vertebrae"] = vertebrae
+    for key, value in options.items():
+        # JSON has no NaN or infinity: refuse them here, by name, before they become text.
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"{key}: must be finite, got {value}")
+    return json.dumps(options, default=_plain)
+
+
+def task_options(task: str) -> dict[str, Any]:
+    """The ``timing`` and ``variant`` kwargs of a core task name (``bend3d-paper`` →
+    timing ``paper``, variant ``physical``)."""
+    suffix = task[len("bend2d"):]
+    return {"timing": "default" if suffix == "" else "paper", "variant": "legacy" if suffix == "-legacy" else "physical"}
 
 
 def spaces_of(core) -> tuple[spaces.Box, spaces.Box]:
@@ -102,13 +85,11 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
         height: int,
         kwargs: dict[str, Any],
     ):
-        unknown = set(kwargs) - set(DEFAULTS)
-        if unknown:
-            raise TypeError(f"unknown keyword arguments: {sorted(unknown)}")
-        kw = {**DEFAULTS, **kwargs}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self._task = _core.BendTask(*core_arguments(self._model, vertebrae, kw))
+        # Rust checks every kwarg (unknown ones, types, ranges) before anything is built.
+        self._task = _core.BendTask(self._model, options_json(kwargs, vertebrae if self._model == "3d" else None))
+        kw = {**DEFAULTS, **kwargs}
         info = self._task.info()
         self.dt: float = info["control_period"]
         #: Control steps of one episode of this task (the registered ``max_episode_steps``
@@ -243,11 +224,17 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
         """The inverse-statics rest lengths along the reference, (samples, n_cables), m."""
         return self._task.reference_inputs()
 
-    def rest_lengths_to_action(self, u) -> np.ndarray:
-        """Rest lengths (m) expressed in this env's action units (identity in metres mode)."""
+    def rest_lengths_to_action(self, u, step: int | None = None) -> np.ndarray:
+        """Rest lengths (m) expressed in this env's action units (identity in metres mode;
+        residual mode: the offset from the reference input of control step ``step``, default
+        the current one, in units of ``residual_scale``)."""
         u = np.asarray(u, dtype=np.float64)
         if self._config["action_mode"] == "metres":
             return u.astype(np.float32)
+        if self._config["action_mode"] == "residual":
+            k = self._task.step_index if step is None else int(step)
+            ref = self.reference_inputs()[min(k, self.episode_steps - 1)]
+            return ((u - ref) / self._config["residual_scale"]).astype(np.float32)
         info = self._task.info()
         lo, hi = info["rest_length_low"], info["rest_length_high"]
         return ((2 * u - lo - hi) / (hi - lo)).astype(np.float32)

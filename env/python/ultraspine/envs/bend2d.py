@@ -20,7 +20,11 @@ class Bend2DEnv(BendEnv):
     mapped linearly to a cable rest length in [low_j, high_j], the span of the task's
     inverse-statics reference inputs widened by ``action_margin`` (0.02 m) on both sides.
     With ``action_mode="metres"`` the action *is* the rest lengths, `Box(low, high, (4,),
-    float32)` in metres (what the MPC policies produce). Entries outside the box are clipped
+    float32)` in metres (what the MPC policies produce). With ``action_mode="residual"`` the
+    action in [-1, 1] scales a correction of ±``residual_scale`` (0.02 m) around the task's
+    inverse-statics reference input at the current step, so a zero action is the
+    ``feedforward`` policy and a policy only learns the feedback; the rest length is then
+    clipped into [low_j, high_j]. Entries outside the box (either stage) are clipped
     and counted in ``info["clipped_actions"]``; NaN or infinite entries raise ``ValueError``
     naming the index and leave the environment unchanged.
 
@@ -48,7 +52,12 @@ class Bend2DEnv(BendEnv):
     | 24–27 | previous action (action units; at reset: the initial rest lengths) | as the action |
 
     The look-ahead offsets are ``reference_lookahead`` (default (1, 10, 50)); the observation
-    length is 6·(1 + len(reference_lookahead)) + 4. The reference is held beyond its end.
+    length is 6·(1 + len(reference_lookahead)) + 4·(1 + len(reference_input_lookahead)). The
+    reference is held beyond its end. With ``reference_input_lookahead`` (default none; e.g.
+    (0, 1) for the current and next steps'), the inverse-statics reference inputs that many
+    steps ahead come before the previous action, 4 entries each, in the action box's units
+    (normalised to [-1, 1] across [low_j, high_j]; metres with ``action_mode="metres"``), so a
+    policy need not learn the statics.
 
     ## Rewards
     With e_p the centre's distance from the reference (m) and e_θ the rotation error (rad) after
@@ -87,9 +96,11 @@ class Bend2DEnv(BendEnv):
     | ``timing`` | ``"default"`` | ``"paper"``: the original 404-point, 10 µs reference (episode 399 steps; pass ``max_episode_steps=399``) |
     | ``variant`` | ``"physical"`` | ``"legacy"``: the ``tcst2018`` model (requires ``timing="paper"``) |
     | ``noise`` | ``False`` | the seeded §8 state disturbance, reseeded by ``reset(seed=...)`` |
-    | ``action_mode`` | ``"normalized"`` | or ``"metres"`` |
+    | ``action_mode`` | ``"normalized"`` | or ``"metres"``, or ``"residual"`` (around the reference input) |
+    | ``residual_scale`` | 0.02 | rest-length correction of a full residual action, m |
     | ``action_margin`` | 0.02 | widening of the rest-length range, m |
     | ``reference_lookahead`` | (1, 10, 50) | reference samples in the observation |
+    | ``reference_input_lookahead`` | () | reference inputs (inverse-statics rest lengths) in the observation, steps ahead |
     | ``position_weight``, ``angle_weight``, ``action_rate_weight``, ``termination_penalty`` | 100, 10, 0.01, 1000 | reward weights |
     | ``collision_distance`` | 0.005 | m; 0 disables the collision check |
     | ``reset_noise_scale`` | 0.0 | m and rad |

@@ -19,7 +19,10 @@ class Bend3DEnv(BendEnv):
     `Box(-1, 1, (8n,), float32)` by default (``action_mode="normalized"``; 24 entries for
     n = 3), each mapped linearly to a rest length in [low_j, high_j] (the span of the
     inverse-statics reference inputs widened by ``action_margin`` = 0.02 m). With
-    ``action_mode="metres"`` the action is the rest lengths in metres. Out-of-box entries
+    ``action_mode="metres"`` the action is the rest lengths in metres; with
+    ``action_mode="residual"`` it scales a correction of ±``residual_scale`` (0.02 m) around
+    the inverse-statics reference input at the current step (zero: the ``feedforward``
+    policy), the rest length clipped into [low_j, high_j]. Out-of-box entries
     are clipped and counted in ``info["clipped_actions"]``; NaN/inf raise ``ValueError``
     naming the index, the environment unchanged.
 
@@ -40,7 +43,8 @@ class Bend3DEnv(BendEnv):
     | 12(i−1)+6–8        | centre velocities                                                | m/s    |
     | 12(i−1)+9–11       | Euler angle rates                                                | rad/s  |
     | 12n·(1+l) + ...    | reference state ``reference_lookahead[l]`` steps ahead, same layout | SI  |
-    | 12n·(1+L) + 0..8n  | previous action (action units)                                   | as the action |
+    | 12n·(1+L) + 8n·r + 0..8n | reference input ``reference_input_lookahead[r]`` steps ahead (action box units; none by default) | as the action |
+    | 12n·(1+L) + 8n·R + 0..8n | previous action (action units)                             | as the action |
 
     ## Rewards
     With e_p the mean over vertebrae of the centre's distance from the reference (m), e_G the
@@ -72,7 +76,8 @@ class Bend3DEnv(BendEnv):
     Only through ``max_episode_steps`` = 600 (0.6 s at 1 ms), set by ``gymnasium.make``.
 
     ## Arguments
-    As :class:`~ultraspine.envs.Bend2DEnv`, plus ``vertebrae`` (1 to 10, default 3).
+    As :class:`~ultraspine.envs.Bend2DEnv`, plus ``vertebrae`` (1 to 7, default 3: from 8 on the
+    bending reference has poses without a static equilibrium; ``ultraspine._core.MAX_TASK_VERTEBRAE``).
     ``timing="paper"`` is the original 80-point, 1 ms reference (79 steps; pass
     ``max_episode_steps=79``); ``variant="legacy"`` the ``acc2017`` model (n = 3, paper timing).
 

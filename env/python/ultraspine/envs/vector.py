@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .. import _core
-from ._base import DEFAULTS, TERMINATION_REASONS, core_arguments, position_mask, spaces_of
+from ._base import DEFAULTS, TERMINATION_REASONS, options_json, position_mask, spaces_of
 
 #: Numeric info entries of every step (plus ``_key`` masks).
 INFO_KEYS = (
@@ -58,14 +58,12 @@ class BendVectorEnv(VectorEnv):
         height: int,
         kwargs: dict[str, Any],
     ):
-        unknown = set(kwargs) - set(DEFAULTS)
-        if unknown:
-            raise TypeError(f"unknown keyword arguments: {sorted(unknown)}")
-        kw = {**DEFAULTS, **kwargs}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         limit = None if max_episode_steps is None or max_episode_steps < 0 else int(max_episode_steps)
-        self._batch = _core.BendTaskBatch(int(num_envs), limit, *core_arguments(self._model, vertebrae, kw))
+        options = options_json(kwargs, vertebrae if self._model == "3d" else None)
+        self._batch = _core.BendTaskBatch(int(num_envs), limit, self._model, options)
+        kw = {**DEFAULTS, **kwargs}
         info = self._batch.info()
         self.num_envs = int(num_envs)
         self.max_episode_steps = limit
