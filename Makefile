@@ -8,15 +8,22 @@ PY := $(VENV)/bin/python
 OUT ?= out
 export CARGO_TERM_COLOR ?= never
 
-.PHONY: all demo test lint test-rust bench venv fmu clean
+.PHONY: all demo test test-fast lint test-rust bench venv venv-test fmu clean
 
 all: test
 
-# The virtualenv, from every pinned requirements file (each component adds its own).
+# The virtualenv. `venv`: what the demo runs on (requirements/env.txt: no torch, no Ray);
+# `venv-test`: every pinned requirements file (training, FMU tests, Ray), for the tests and
+# benches.
+DEMO_REQUIREMENTS := requirements/env.txt
 REQUIREMENTS := $(sort $(wildcard requirements/*.txt))
 venv: $(VENV)/.installed
-$(VENV)/.installed: $(REQUIREMENTS)
+$(VENV)/.installed: $(DEMO_REQUIREMENTS)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check $(foreach r,$(DEMO_REQUIREMENTS),-r $(r))
+	touch $@
+venv-test: $(VENV)/.installed-test
+$(VENV)/.installed-test: $(REQUIREMENTS) $(VENV)/.installed
 	$(PY) -m pip install --quiet --disable-pip-version-check $(foreach r,$(REQUIREMENTS),-r $(r))
 	touch $@
 
@@ -32,6 +39,10 @@ test-rust:
 -include $(sort $(wildcard mk/*.mk))
 
 test: lint test-rust $(EXTRA_TESTS)
+
+# The quick tier: the Rust tests and every Python test not marked `slow` (Ray, RLlib,
+# training, subprocess batteries), with the build done: a few minutes on 2 cores.
+test-fast: test-rust $(EXTRA_FAST_TESTS)
 
 demo: fmu $(EXTRA_DEMOS)
 	$(CARGO) run --release -p ultraspine-core --example feedforward -- $(OUT)/feedforward

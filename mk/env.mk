@@ -7,20 +7,24 @@
 env-develop: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet -m env/Cargo.toml
 
-test-env: env-develop
+test-env: env-develop venv-test
 	OMP_NUM_THREADS=1 $(PY) -m pytest -q env/tests
 
-bench-env: env-develop
+test-env-fast: env-develop venv-test
+	OMP_NUM_THREADS=1 $(PY) -m pytest -q -m "not slow" env/tests
+
+bench-env: env-develop venv-test
 	$(PY) env/bench/bench_env.py --out $(OUT)/bench_env.json
 
 # Reproduces env/policies/bend2d: PPO, 8 native envs, torch on 1 thread, in three stages
 # (3e6 steps; 2e6 more at lr 1e-4; 1.5e6 more at lr 5e-5), about 36 minutes on 2 cores.
-train-bend2d: env-develop
+train-bend2d: env-develop venv-test
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 3000000 --seed 0 --out $(OUT)/bend2d-stage1
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 2000000 --seed 1 --out $(OUT)/bend2d-stage2 --resume $(OUT)/bend2d-stage1/ppo_bend2d.zip --learning-rate 1e-4
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1500000 --seed 2 --out env/policies/bend2d --resume $(OUT)/bend2d-stage2/ppo_bend2d.zip --learning-rate 5e-5
 
 EXTRA_TESTS += test-env-rust test-env
+EXTRA_FAST_TESTS += test-env-fast
 
 # The extension crate's own Rust unit tests (env/src/mlp.rs, ...): without the
 # extension-module feature the test binary links libpython, as a normal program must.
@@ -31,12 +35,12 @@ EXTRA_BENCHES += bench-env
 EXTRA_DEMOS += env-develop
 
 # Reproduces env/policies/bend3d (PPO, 1e6 steps, 8 native envs, seed 0).
-train-bend3d: env-develop
+train-bend3d: env-develop venv-test
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --timesteps 1000000 --seed 0 --out env/policies/bend3d
 
 # Act time of the shipped learned policies on the Rust inference path against torch, same run.
 .PHONY: bench-inference
-bench-inference: env-develop
+bench-inference: env-develop venv-test
 	$(PY) env/bench/bench_inference.py --out $(OUT)/bench_inference.json
 EXTRA_BENCHES += bench-inference
 
@@ -44,7 +48,7 @@ EXTRA_BENCHES += bench-inference
 # inference path, the baselines, the ratios; every number deterministic on any CPU) and the
 # table of them in env/README.md; env/tests/test_shipped_policies.py checks both exactly.
 .PHONY: policy-results
-policy-results: env-develop
+policy-results: env-develop venv-test
 	for t in bend2d bend3d; do OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine evaluate --model env/policies/$$t/ppo_$$t.zip \
 		--task $$t --write env/policies/$$t/result.json > /dev/null || exit 1; done
 	$(PY) -c "from ultraspine.cli import write_policy_table; write_policy_table('env/README.md', 'env/policies')"

@@ -10,7 +10,7 @@
 #             driving the 2D FMU through its FMI interface vs the native closed loop)
 # bench-fmu   steps/s through fmpy vs the core called directly, reset and set-state costs
 
-.PHONY: fmu fmu-xml fmu-toolchain test-fmu test-fmu-rust test-fmu-python bench-fmu
+.PHONY: fmu fmu-xml fmu-toolchain test-fmu test-fmu-rust test-fmu-python test-fmu-python-fast bench-fmu
 
 # The binary is linked against glibc $(FMU_GLIBC) (2.17: CentOS 7 / manylinux2014, what most
 # Linux importers still run on) by cargo-zigbuild with zig from PyPI, so that it loads on
@@ -40,16 +40,20 @@ test-fmu-rust:
 	$(CARGO) test -p ultraspine-fmu
 
 # env-develop: test_mpc_through_fmu.py drives the FMU with the `ultraspine` extension's MPC.
-test-fmu-python: fmu venv env-develop
+test-fmu-python: fmu venv-test env-develop
 	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PY) -m pytest -q fmu/tests/python
+
+test-fmu-python-fast: fmu venv-test env-develop
+	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PY) -m pytest -q -m "not slow" fmu/tests/python
 
 test-fmu: test-fmu-rust test-fmu-python
 
-bench-fmu: fmu venv
+bench-fmu: fmu venv-test
 	$(CARGO) build --release -p xtask
 	$(PY) fmu/bench/bench_fmu.py
 
 # Hooks of the root Makefile: `make test` runs the pytest FMU suite (the Rust FMU tests run
 # in `cargo test`), `make bench` the FMU bench.
 EXTRA_TESTS += test-fmu-python
+EXTRA_FAST_TESTS += test-fmu-python-fast
 EXTRA_BENCHES += bench-fmu

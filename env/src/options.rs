@@ -74,9 +74,13 @@ pub struct EnvOptions {
     /// Standard deviation of the Gaussian perturbation of the initial positions and angles
     /// at a seeded reset (≥ 0; applied by the Python env).
     pub reset_noise_scale: f64,
-    /// Moving vertebrae of the 3D tasks (the 2D task has one).
-    pub vertebrae: usize,
+    /// Moving vertebrae of the 3D tasks (default [`DEFAULT_VERTEBRAE`]); not an argument of
+    /// the 2D task, which has one.
+    pub vertebrae: Option<usize>,
 }
+
+/// Moving vertebrae of a 3D task when `vertebrae` is not given (the published robot).
+pub const DEFAULT_VERTEBRAE: usize = 3;
 
 impl Default for EnvOptions {
     fn default() -> Self {
@@ -95,7 +99,7 @@ impl Default for EnvOptions {
             termination_penalty: 1000.0,
             collision_distance: 0.005,
             reset_noise_scale: 0.0,
-            vertebrae: 3,
+            vertebrae: None,
         }
     }
 }
@@ -139,9 +143,13 @@ impl EnvOptions {
         })
     }
 
-    /// The defaults as JSON (`_core.ENV_DEFAULTS`).
+    /// The defaults as JSON (`_core.ENV_DEFAULTS`), `vertebrae` as the 3D tasks' default.
     pub fn defaults_json() -> String {
-        serde_json::to_string(&Self::default()).unwrap_or_default()
+        let defaults = Self {
+            vertebrae: Some(DEFAULT_VERTEBRAE),
+            ..Self::default()
+        };
+        serde_json::to_string(&defaults).unwrap_or_default()
     }
 
     /// The core's task name for `model` (`"2d"` or `"3d"`).
@@ -172,16 +180,25 @@ impl EnvOptions {
                 self.reset_noise_scale
             )));
         }
-        if model == "3d" && !(1..=MAX_TASK_VERTEBRAE).contains(&self.vertebrae) {
-            return Err(OptionsError::Value(format!(
-                "vertebrae: the bending task takes 1 to {MAX_TASK_VERTEBRAE} moving vertebrae (from 8 on, its \
-                 reference has poses without a static equilibrium), got {}",
-                self.vertebrae
-            )));
-        }
+        let vertebrae = match (model, self.vertebrae) {
+            ("2d", None) => 1,
+            ("2d", Some(_)) => {
+                return Err(OptionsError::Type(
+                    "unknown keyword argument `vertebrae` (the 2D task has one moving vertebra)".into(),
+                ));
+            }
+            (_, None) => DEFAULT_VERTEBRAE,
+            (_, Some(n)) if (1..=MAX_TASK_VERTEBRAE).contains(&n) => n,
+            (_, Some(n)) => {
+                return Err(OptionsError::Value(format!(
+                    "vertebrae: the bending task takes 1 to {MAX_TASK_VERTEBRAE} moving vertebrae (from 8 on, its \
+                     reference has poses without a static equilibrium), got {n}"
+                )));
+            }
+        };
         Ok(Config {
             task: self.task_name(model)?,
-            vertebrae: if model == "2d" { 1 } else { self.vertebrae },
+            vertebrae,
             noise: self.noise,
             action_mode: self.action_mode,
             residual_scale: self.residual_scale,
@@ -204,9 +221,10 @@ mod tests {
     #[test]
     fn missing_arguments_take_the_defaults_and_the_defaults_round_trip() {
         assert_eq!(EnvOptions::from_json("{}").unwrap(), EnvOptions::default());
+        let explicit = EnvOptions::from_json(&EnvOptions::defaults_json()).unwrap();
         assert_eq!(
-            EnvOptions::from_json(&EnvOptions::defaults_json()).unwrap(),
-            EnvOptions::default()
+            explicit.config("3d").unwrap(),
+            EnvOptions::default().config("3d").unwrap()
         );
     }
 

@@ -1,3 +1,4 @@
+import importlib
 import os
 import shutil
 import subprocess
@@ -12,6 +13,15 @@ import pytest  # noqa: E402
 import ultraspine  # noqa: E402, F401
 
 IDS = ["ultraspine/Bend2D-v0", "ultraspine/Bend3D-v0"]
+
+
+def optional(module: str, reason: str):
+    """``pytest.importorskip``, except under CI (``CI`` set), where every optional
+    dependency is installed and a missing one must fail the run instead of skipping its
+    tests quietly."""
+    if os.environ.get("CI"):
+        return importlib.import_module(module)
+    return pytest.importorskip(module, reason=reason)
 
 
 @pytest.fixture(params=IDS)

@@ -12,8 +12,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-ray = pytest.importorskip("ray", reason="Ray is not installed (pip install ultraspine[ray]); CI installs requirements/ray.txt")
-pytest.importorskip("ray.rllib", reason="RLlib cannot be imported (pip install ultraspine[ray])")
+from conftest import optional  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
+ray = optional("ray", reason="Ray is not installed (pip install ultraspine[ray]); CI installs requirements/ray.txt")
+optional("ray.rllib", reason="RLlib cannot be imported (pip install ultraspine[ray])")
 
 from ultraspine.cli import main  # noqa: E402
 from ultraspine.rllib import RayUnavailableError, RLlibPolicy, checkpoint_dir, require_ray  # noqa: E402

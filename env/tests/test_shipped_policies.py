@@ -89,6 +89,7 @@ def _child_run(task: str, inference: str, mkl_cbwr: str | None) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", TASKS)
 def test_closed_loop_is_bit_identical_under_math_library_settings(task):
     """MKL_CBWR unset and COMPATIBLE pick different MKL kernels on most CPUs (on the AMD

@@ -12,11 +12,15 @@ from pathlib import Path
 
 import pytest
 
+from conftest import optional  # noqa: E402
+
+pytestmark = pytest.mark.slow
+
 from ultraspine.bench import BenchError
 from ultraspine.cli import main
 from ultraspine.sweep import Sweep, run_sweep
 
-ray = pytest.importorskip("ray", reason="Ray is an optional extra (pip install 'ultraspine[ray]')")
+ray = optional("ray", reason="Ray is an optional extra (pip install 'ultraspine[ray]')")
 
 TIMING = {"mean_act_time_s", "p95_act_time_s", "max_act_time_s", "command"}
 

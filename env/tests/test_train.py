@@ -3,9 +3,12 @@
 import json
 
 import numpy as np
+import pytest
 from stable_baselines3 import PPO
 
 from ultraspine.cli import main
+
+pytestmark = pytest.mark.slow
 
 
 def test_ultraspine_train_ppo_short_run(tmp_path):

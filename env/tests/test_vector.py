@@ -102,6 +102,7 @@ def test_vector_env_pickles():
     assert np.array_equal(venv.step(a)[0], clone.step(a)[0])
 
 
+@pytest.mark.slow
 def test_sb3_subproc_vec_env():
     from stable_baselines3.common.vec_env import SubprocVecEnv
 

@@ -210,7 +210,14 @@ class SB3Policy:
             return
         import pickle
 
-        import stable_baselines3 as sb3
+        try:
+            import stable_baselines3 as sb3
+        except ImportError as e:
+            raise ImportError(
+                f"{path}: loading this model with torch (to export it for the Rust path, or to run it on torch) "
+                f"needs stable-baselines3 and torch: pip install 'ultraspine[train]' (in a checkout: "
+                f"requirements/train.txt) ({e})"
+            ) from e
 
         # The algorithm the file name says (ppo_*/sac_*/td3_* from `ultraspine train`) first.
         prefix = path.name.split("_", 1)[0].upper()

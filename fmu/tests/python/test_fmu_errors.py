@@ -321,6 +321,7 @@ if sys.platform != "linux":  # pragma: no cover
     pytest.skip("Linux binaries only", allow_module_level=True)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("version", ["fmi2", "fmi3"])
 @pytest.mark.parametrize("model", ["UltraSpine2D", "UltraSpine3D"])
 @pytest.mark.parametrize("case", sorted(CASES))

@@ -137,6 +137,7 @@ def test_a_state_restored_in_a_new_process_continues_bit_identically(version, mo
     assert got == expected
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("version", VERSIONS)
 def test_free_instance_frees_the_states_the_importer_still_holds(version):
     unzipped(version, "UltraSpine2D")

@@ -74,6 +74,7 @@ def test_reset_cycles_return_to_the_start_with_flat_memory(version, model):
     s.free()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("version,model", CASES)
 def test_instantiate_free_cycles_with_flat_memory(version, model):
     base = None
