@@ -97,7 +97,7 @@ def test_out_of_bounds_action_is_clipped_and_counted(env_id):
 def test_wrong_action_shape(env_id):
     env = gym.make(env_id).unwrapped
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="length"):
+    with pytest.raises(ValueError, match=r"action must have shape \(\d+,\), got \(3,\); the environment is unchanged"):
         env.step(np.zeros(3, dtype=np.float32))
     env.step([0.0] * env.action_space.shape[0])  # lists and float64 are accepted
 

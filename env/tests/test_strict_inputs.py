@@ -121,3 +121,58 @@ def test_bench_refuses_an_output_path_under_a_file_before_running(tmp_path, caps
         assert main(["bench", "--task", "bend2d", "--policy", "zero-change", "--steps", "2", "--no-progress",
                      "--out", str(out)]) == 2
         assert f"{f} is a file, not a directory" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("action, got", [(None, "None"), (np.zeros((1, 4)), r"\(1, 4\)"), (np.zeros(3), r"\(3,\)"),
+                                         ("abc", "array of numbers")])
+def test_a_single_env_refuses_actions_of_another_shape_unchanged(action, got):
+    env = gym.make("ultraspine/Bend2D-v0")
+    env.reset(seed=0)
+    before = env.unwrapped.state
+    with pytest.raises(ValueError, match=got):
+        env.step(action)
+    np.testing.assert_array_equal(env.unwrapped.state, before)
+
+
+def test_a_refused_reset_changes_nothing():
+    """A bad initial state is refused before any random draw: the next seedless reset is the
+    one it would have been without the refused call."""
+    a = gym.make("ultraspine/Bend2D-v0", noise=True, reset_noise_scale=1e-3).unwrapped
+    b = gym.make("ultraspine/Bend2D-v0", noise=True, reset_noise_scale=1e-3).unwrapped
+    a.reset(seed=3)
+    b.reset(seed=3)
+    with pytest.raises(ValueError, match=r"options\['initial_state'\] must have shape \(6,\), got \(1, 6\)"):
+        a.reset(options={"initial_state": np.zeros((1, 6))})
+    bad = np.full(6, np.nan)
+    with pytest.raises(ValueError):
+        a.reset(options={"initial_state": bad})
+    np.testing.assert_array_equal(a.reset()[0], b.reset()[0])
+    np.testing.assert_array_equal(a.step(np.zeros(4, np.float32))[0], b.step(np.zeros(4, np.float32))[0])
+
+
+def test_the_native_vector_env_refuses_bad_action_batches_before_any_autoreset():
+    env = gym.make_vec("ultraspine/Bend2D-v0", num_envs=8, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    for bad, got in [(np.zeros(32), r"\(32,\)"), (np.zeros((4, 4)), r"\(4, 4\)"), (None, "None")]:
+        with pytest.raises(ValueError, match=rf"actions must have shape \(8, 4\) \(num_envs, action dim\), got {got}"):
+            env.step(bad)
+    # At an autoreset step a refused batch resets nothing: env 0 is due for its autoreset,
+    # env 1 is live and gets a NaN; afterwards the env behaves as its twin that never saw it.
+    def make():
+        v = gym.make_vec("ultraspine/Bend2D-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                         max_episode_steps=2, noise=True)
+        v.reset(seed=0)
+        v.step(np.zeros((2, 4), np.float32))
+        v.reset(options={"reset_mask": np.array([False, True])})
+        v.step(np.zeros((2, 4), np.float32))  # env 0 truncated now, env 1 not
+        return v
+
+    short, twin = make(), make()
+    assert short.unwrapped._autoreset.tolist() == [True, False]
+    nan = np.zeros((2, 4), np.float32)
+    nan[1, 2] = np.nan
+    with pytest.raises(ValueError, match=r"action\[1, 2\] is not finite \(nan\); no environment was stepped or reset"):
+        short.step(nan)
+    assert short.unwrapped._autoreset.tolist() == [True, False]
+    ok = np.full((2, 4), 0.1, np.float32)
+    np.testing.assert_array_equal(short.step(ok)[0], twin.step(ok)[0])

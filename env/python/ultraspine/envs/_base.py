@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import time
@@ -20,6 +21,16 @@ DEFAULTS: dict[str, Any] = {k: v for k, v in json.loads(_core.ENV_DEFAULTS).item
 _NON_INTERACTIVE = {"agg", "pdf", "ps", "svg", "pgf", "cairo", "template"}
 
 TERMINATION_REASONS = ("", "collision", "euler_singularity", "non_finite_state", "out_of_bounds")
+
+
+def _as_actions(action: Any) -> np.ndarray:
+    """``action`` as float32 (a ValueError for None or anything numpy cannot make numbers of)."""
+    if action is None:
+        return np.empty((), np.float32)
+    try:
+        return np.asarray(action, dtype=np.float32)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"action must be an array of numbers, got {type(action).__name__}: {e}") from None
 
 
 def _plain(value: Any) -> Any:
@@ -110,9 +121,12 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # --- Gymnasium API -------------------------------------------------------------------
     def step(self, action):
-        a = action if type(action) is np.ndarray and action.dtype == np.float32 else np.asarray(action, dtype=np.float32)
-        if a.ndim != 1:
-            a = a.reshape(-1)
+        a = action if type(action) is np.ndarray and action.dtype == np.float32 else _as_actions(action)
+        if a.shape != self.action_space.shape:
+            raise ValueError(
+                f"action must have shape {self.action_space.shape}, got "
+                f"{'None' if action is None else a.shape}; the environment is unchanged"
+            )
         obs, reward, terminated, info = self._task.step(a)
         self._last_info = info
         if self.render_mode == "human":
@@ -120,9 +134,23 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
         return obs, reward, terminated, False, info
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
         initial_state = None if options is None else options.get("initial_state")
-        obs = self.reset_model(initial_state)
+        if initial_state is not None:
+            initial_state = np.asarray(initial_state, dtype=np.float64)
+            if initial_state.shape != self._initial_state.shape:
+                raise ValueError(
+                    f"options['initial_state'] must have shape {self._initial_state.shape}, got {initial_state.shape}"
+                )
+        # A refused reset changes nothing: the generator is put back if the Rust side refuses
+        # the state (non-finite, at the Euler singularity), so the next seedless reset is the
+        # one it would have been.
+        before = (copy.deepcopy(self._np_random), self._np_random_seed)
+        super().reset(seed=seed)
+        try:
+            obs = self.reset_model(initial_state)
+        except Exception:
+            self._np_random, self._np_random_seed = before
+            raise
         if self.render_mode == "human":
             self._show(force=True)
         return obs, self._get_reset_info()

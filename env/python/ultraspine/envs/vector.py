@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .. import _core
-from ._base import DEFAULTS, TERMINATION_REASONS, options_json, position_mask, spaces_of
+from ._base import DEFAULTS, TERMINATION_REASONS, _as_actions, options_json, position_mask, spaces_of
 
 #: Numeric info entries of every step (plus ``_key`` masks).
 INFO_KEYS = (
@@ -121,16 +121,22 @@ class BendVectorEnv(VectorEnv):
         return obs, {}
 
     def step(self, actions):
-        a = actions if type(actions) is np.ndarray and actions.dtype == np.float32 else np.asarray(actions, dtype=np.float32)
-        if a.ndim == 1:
-            a = a.reshape(self.num_envs, -1)
+        a = actions if type(actions) is np.ndarray and actions.dtype == np.float32 else _as_actions(actions)
+        # Every check comes before the autoreset below: a refused step changes nothing.
+        if a.shape != self.action_space.shape:
+            raise ValueError(
+                f"actions must have shape {self.action_space.shape} (num_envs, action dim), got "
+                f"{'None' if actions is None else a.shape}; no environment was stepped or reset"
+            )
         skip = None
         if self._autoreset.any():
             skip = self._autoreset
             live = a[~skip]
             if not np.isfinite(live).all():
                 env, index = np.argwhere(~np.isfinite(a) & ~skip[:, None])[0]
-                raise ValueError(f"action[{env}, {index}] is not finite ({a[env, index]}); no environment was stepped")
+                raise ValueError(
+                    f"action[{env}, {index}] is not finite ({a[env, index]}); no environment was stepped or reset"
+                )
             noise_seeds, states = self._draw_resets(skip)
             self._batch.reset(noise_seeds, skip, states)
         obs, rewards, terminated, truncated, comps = self._batch.step(a, skip)
