@@ -52,3 +52,8 @@ policy-results: env-develop venv-test
 	for t in bend2d bend3d; do OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine evaluate --model env/policies/$$t/ppo_$$t.zip \
 		--task $$t --write env/policies/$$t/result.json > /dev/null || exit 1; done
 	$(PY) -c "from ultraspine.cli import write_policy_table; write_policy_table('env/README.md', 'env/policies')"
+
+# The PPO recipe as an RL Baselines3 Zoo hyperparameter file (env/tests/test_zoo.py checks it).
+.PHONY: zoo-hyperparams
+zoo-hyperparams: env-develop
+	$(PY) -c "from ultraspine.cli import zoo_hyperparams; open('env/hyperparams/ppo.yml', 'w').write(zoo_hyperparams())"

@@ -16,6 +16,40 @@ TASK_IDS = {"bend2d": "ultraspine/Bend2D-v0", "bend3d": "ultraspine/Bend3D-v0"}
 
 #: Hyperparameters of the shipped runs (rl-zoo style; PPO on 8 native envs).
 PPO_DEFAULTS = dict(n_steps=512, batch_size=256, n_epochs=10, gamma=0.99, gae_lambda=0.95, learning_rate=3e-4)
+#: The rest of the PPO recipe: environments, initial exploration noise, VecNormalize.
+PPO_ENVS = 8
+PPO_LOG_STD_INIT = -1.0
+VECNORMALIZE = dict(norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=0.99)
+#: Steps of the shipped runs (bend2d: the first of its three stages).
+PPO_TIMESTEPS = {"bend2d": 3_000_000, "bend3d": 1_000_000}
+
+
+def zoo_hyperparams() -> str:
+    """The PPO recipe as an RL Baselines3 Zoo hyperparameter file (``env/hyperparams/ppo.yml``,
+    written by ``make zoo-hyperparams``): the same values ``ultraspine train`` uses."""
+    lines = [
+        "# RL Baselines3 Zoo hyperparameters of the shipped PPO recipe (ultraspine train --algo ppo):",
+        "#   python -m rl_zoo3.train --algo ppo --env ultraspine/Bend2D-v0 --gym-packages ultraspine \\",
+        "#       --conf-file env/hyperparams/ppo.yml",
+        "# Generated from ultraspine.cli (PPO_DEFAULTS and the recipe beside it) by `make zoo-hyperparams`;",
+        "# env/tests/test_zoo.py checks it is current and that rl_zoo3 trains with it. What makes it",
+        "# work where Zoo's generic PPO defaults learn worse than a zero action: 8 environments,",
+        "# observations and rewards normalised (VecNormalize, statistics saved in",
+        "# <run>/<env>/vecnormalize.pkl) and a small initial exploration noise (log_std_init = -1).",
+    ]
+    norm = "{" + ", ".join(f"'{k}': {v!r}" for k, v in VECNORMALIZE.items()) + "}"
+    for task, env_id in TASK_IDS.items():
+        lines += [
+            f"{env_id}:",
+            f"  n_envs: {PPO_ENVS}",
+            f"  n_timesteps: !!float {PPO_TIMESTEPS[task]}",
+            "  policy: 'MlpPolicy'",
+            f'  normalize: "{norm}"',
+        ]
+        for k, v in PPO_DEFAULTS.items():
+            lines.append(f"  {k}: {'!!float ' if isinstance(v, float) and k == 'learning_rate' else ''}{v}")
+        lines.append(f'  policy_kwargs: "dict(log_std_init={PPO_LOG_STD_INIT})"')
+    return "\n".join(lines) + "\n"
 SAC_DEFAULTS = dict(learning_rate=1e-3, buffer_size=200_000, learning_starts=1_000, batch_size=256, gamma=0.99)
 
 
@@ -108,7 +142,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    n_envs = args.n_envs if args.n_envs else (8 if args.algo == "ppo" else 1)
+    n_envs = args.n_envs if args.n_envs else (PPO_ENVS if args.algo == "ppo" else 1)
     env_kwargs = {"action_mode": args.action_mode}
     if args.resume:
         from .learned import check_action_mode, metadata_path, read_metadata
@@ -137,7 +171,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     elif args.normalize:
         # Millimetre errors matter: standardise the observations (statistics saved beside the
         # model as vecnormalize.pkl and applied, frozen, at evaluation).
-        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=0.99)
+        venv = VecNormalize(venv, **VECNORMALIZE)
     if args.resume:
         pass
     elif args.algo == "ppo":
@@ -146,7 +180,7 @@ def cmd_train(args: argparse.Namespace) -> int:
             hyper["learning_rate"] = args.learning_rate
         hyper["n_steps"] = min(hyper["n_steps"], max(64, args.timesteps // n_envs))
         hyper["batch_size"] = min(hyper["batch_size"], hyper["n_steps"] * n_envs)
-        model = PPO("MlpPolicy", venv, seed=args.seed, device="cpu", verbose=0, policy_kwargs=dict(log_std_init=-1.0), **hyper)
+        model = PPO("MlpPolicy", venv, seed=args.seed, device="cpu", verbose=0, policy_kwargs=dict(log_std_init=PPO_LOG_STD_INIT), **hyper)
     else:
         hyper = dict(SAC_DEFAULTS)
         if args.learning_rate is not None:
