@@ -1,0 +1,302 @@
+//! Value-reference dispatch: get and set of the Real (Float64), Integer (Int32) and Boolean
+//! variables, the lazily refreshed outputs, which variable may be set in which phase, and the
+//! atomic commit of parameter and input changes.
+
+use super::config::check_rest_length;
+use super::{CallResult, Config, Instance, Sim, Status, input_error, mask};
+use crate::vars::{Causality, Kind, ModelId, Variability, variables};
+
+impl Instance {
+    fn refresh_outputs(&mut self) {
+        if !self.outputs_valid {
+            let m = self.sim.spine.model();
+            let x = self.sim.spine.state();
+            let (t, l) = self.outputs.split_at_mut(self.nc);
+            m.tensions(x, &self.sim.u, t);
+            m.cable_lengths(x, l);
+            self.outputs_valid = true;
+        }
+    }
+
+    /// Get Real (Float64) values.
+    pub fn get_real(&mut self, function: &str, vrs: &[u32], values: &mut [f64]) -> CallResult<()> {
+        self.check_phase(function, mask::GET)?;
+        for (k, &vr) in vrs.iter().enumerate() {
+            let kind = self.decode(function, vr)?;
+            let c = &self.sim.cfg;
+            values[k] = match kind {
+                Kind::Time => self.time(),
+                Kind::Stiffness => c.stiffness,
+                Kind::Damping => c.damping,
+                Kind::Gravity => c.gravity,
+                Kind::NodeMass => c.node_mass,
+                Kind::InternalStep => c.internal_step,
+                Kind::RestLength(j) => self.sim.u[j],
+                Kind::State(i) => self.sim.spine.state()[i],
+                Kind::InitialState(i) => c.initial_state[i],
+                Kind::Tension(j) => {
+                    self.refresh_outputs();
+                    self.outputs[j]
+                }
+                Kind::CableLength(j) => {
+                    self.refresh_outputs();
+                    self.outputs[self.nc + j]
+                }
+                Kind::Derivative(i) => {
+                    if !self.xdot_valid {
+                        let s = &self.sim.spine;
+                        s.model().derivative(s.state(), &self.sim.u, &mut self.xdot);
+                        self.xdot_valid = true;
+                    }
+                    self.xdot[i]
+                }
+                other => return Err(self.error(&format!("{function}: {} is not a Real variable", other.name()))),
+            };
+            if !values[k].is_finite() {
+                return Err(self.not_finite(function, kind, values[k]));
+            }
+        }
+        Ok(())
+    }
+
+    /// A computed value that is not finite (an extreme state or input overflows the cable law):
+    /// Discard, as the standard has it for a model that cannot be evaluated at this point (an
+    /// importer's solver may retry with a smaller step or roll back with SetFMUState).
+    pub(super) fn not_finite(&self, function: &str, kind: Kind, v: f64) -> Status {
+        self.log(
+            Status::Discard,
+            "logStatusWarning",
+            &format!(
+                "{function}: {} = {v} is not finite at t = {} (the state or inputs are out of the model's range)",
+                kind.name(),
+                self.time()
+            ),
+        );
+        Status::Discard
+    }
+
+    /// Get Integer (Int32) values.
+    pub fn get_integer(&mut self, function: &str, vrs: &[u32], values: &mut [i32]) -> CallResult<()> {
+        self.check_phase(function, mask::GET)?;
+        for (k, &vr) in vrs.iter().enumerate() {
+            values[k] = match self.decode(function, vr)? {
+                Kind::Variant => self.sim.cfg.variant,
+                Kind::Integrator => self.sim.cfg.integrator,
+                Kind::NoiseSeed => self.sim.cfg.noise_seed,
+                Kind::MaxSteps => self.sim.cfg.max_steps,
+                other => {
+                    return Err(self.error(&format!("{function}: {} is not an Integer variable", other.name())));
+                }
+            };
+        }
+        Ok(())
+    }
+
+    /// Get Boolean values.
+    pub fn get_boolean(&mut self, function: &str, vrs: &[u32], values: &mut [bool]) -> CallResult<()> {
+        self.check_phase(function, mask::GET)?;
+        for (k, &vr) in vrs.iter().enumerate() {
+            values[k] = match self.decode(function, vr)? {
+                Kind::Noise => self.sim.cfg.noise,
+                other => {
+                    return Err(self.error(&format!("{function}: {} is not a Boolean variable", other.name())));
+                }
+            };
+        }
+        Ok(())
+    }
+
+    /// Whether `kind` may be set in the current phase (the error names the variable).
+    fn check_settable(&self, function: &str, kind: Kind) -> CallResult<()> {
+        let table_row = variables_row(self.model, kind);
+        let allowed = match (table_row.0, table_row.1) {
+            (Causality::Input, _) => mask::INSTANTIATED | mask::INIT | mask::RUNNING,
+            (Causality::Parameter, Variability::Tunable) => mask::INSTANTIATED | mask::INIT | mask::STEP | mask::EVENT,
+            (Causality::Parameter, _) => mask::INSTANTIATED | mask::INIT,
+            _ => 0,
+        };
+        if allowed == 0 {
+            return Err(self.error(&format!(
+                "{function}: {} cannot be set (causality {:?})",
+                kind.name(),
+                table_row.0
+            )));
+        }
+        if self.phase as u32 & allowed == 0 {
+            return Err(self.error(&format!(
+                "{function}: {} cannot be set in phase {:?}",
+                kind.name(),
+                self.phase
+            )));
+        }
+        Ok(())
+    }
+
+    /// Apply a set of parameter/input changes atomically: on error nothing changes.
+    fn commit(&mut self, function: &str, cfg: Config, u: Vec<f64>, params_changed: bool) -> CallResult<()> {
+        let running = self.phase as u32 & mask::RUNNING != 0;
+        // Build everything first, then commit: a failing call changes nothing.
+        let new_sim = if params_changed {
+            let result = if running {
+                self.sim.retuned(self.model, cfg)
+            } else {
+                Sim::fresh(self.model, cfg, self.sim.u.clone(), self.sim.start_time).map(|mut s| {
+                    s.stop_time = self.sim.stop_time;
+                    s
+                })
+            };
+            match result {
+                Ok(s) => Some(s),
+                Err(e) => return Err(self.error(&format!("{function}: {e}"))),
+            }
+        } else {
+            None
+        };
+        if running {
+            let model = new_sim.as_ref().unwrap_or(&self.sim).spine.model();
+            if let Err(e) = model.check_input(&u) {
+                return Err(self.error(&format!("{function}: {}", input_error(e))));
+            }
+        }
+        if let Some(s) = new_sim {
+            self.sim = s;
+        }
+        self.sim.u = u;
+        self.invalidate();
+        Ok(())
+    }
+
+    /// Set Real (Float64) values.
+    pub fn set_real(&mut self, function: &str, vrs: &[u32], values: &[f64]) -> CallResult<()> {
+        // Fast path: inputs only (the per-step call), validated first, then written.
+        let mut inputs_only = true;
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let kind = self.decode(function, vr)?;
+            if let Kind::RestLength(_) = kind {
+                self.check_settable(function, kind)?;
+                check_rest_length(kind, v, self.sim.cfg.variant)
+                    .map_err(|e| self.error(&format!("{function}: {e}")))?;
+            } else {
+                inputs_only = false;
+                break;
+            }
+        }
+        if inputs_only {
+            for (&vr, &v) in vrs.iter().zip(values) {
+                if let Some(Kind::RestLength(j)) = Kind::from_vr(self.model, vr, self.ns, self.nc) {
+                    self.sim.u[j] = v;
+                }
+            }
+            self.invalidate();
+            return Ok(());
+        }
+        let mut cfg = self.sim.cfg.clone();
+        let mut u = self.sim.u.clone();
+        let mut params_changed = false;
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let kind = self.decode(function, vr)?;
+            self.check_settable(function, kind)?;
+            if !v.is_finite() {
+                return Err(self.error(&format!("{function}: {} = {v}: not finite", kind.name())));
+            }
+            match kind {
+                Kind::RestLength(j) => {
+                    check_rest_length(kind, v, cfg.variant).map_err(|e| self.error(&format!("{function}: {e}")))?;
+                    u[j] = v;
+                }
+                _ => {
+                    params_changed = true;
+                    match kind {
+                        Kind::Stiffness => cfg.stiffness = v,
+                        Kind::Damping => cfg.damping = v,
+                        Kind::Gravity => cfg.gravity = v,
+                        Kind::NodeMass => cfg.node_mass = v,
+                        Kind::InternalStep => cfg.internal_step = v,
+                        Kind::InitialState(i) => cfg.initial_state[i] = v,
+                        other => {
+                            return Err(self.error(&format!("{function}: {} is not a Real variable", other.name())));
+                        }
+                    }
+                }
+            }
+        }
+        self.commit(function, cfg, u, params_changed)
+    }
+
+    /// Set Integer (Int32) values.
+    pub fn set_integer(&mut self, function: &str, vrs: &[u32], values: &[i32]) -> CallResult<()> {
+        let mut cfg = self.sim.cfg.clone();
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let kind = self.decode(function, vr)?;
+            self.check_settable(function, kind)?;
+            match kind {
+                Kind::Variant => cfg.variant = v,
+                Kind::Integrator => cfg.integrator = v,
+                Kind::NoiseSeed => cfg.noise_seed = v,
+                Kind::MaxSteps => cfg.max_steps = v,
+                other => {
+                    return Err(self.error(&format!("{function}: {} is not an Integer variable", other.name())));
+                }
+            }
+        }
+        let u = self.sim.u.clone();
+        self.commit(function, cfg, u, !vrs.is_empty())
+    }
+
+    /// Set Boolean values.
+    pub fn set_boolean(&mut self, function: &str, vrs: &[u32], values: &[bool]) -> CallResult<()> {
+        let mut cfg = self.sim.cfg.clone();
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let kind = self.decode(function, vr)?;
+            self.check_settable(function, kind)?;
+            match kind {
+                Kind::Noise => cfg.noise = v,
+                other => {
+                    return Err(self.error(&format!("{function}: {} is not a Boolean variable", other.name())));
+                }
+            }
+        }
+        let u = self.sim.u.clone();
+        self.commit(function, cfg, u, !vrs.is_empty())
+    }
+
+    /// Reject a get/set of a type the model has no variables of (any vr is unknown).
+    pub fn no_such_type(&self, function: &str, allowed: u32, vrs: &[u32], type_name: &str) -> CallResult<()> {
+        self.check_phase(function, allowed)?;
+        match vrs.first() {
+            None => Ok(()),
+            Some(&vr) => match Kind::from_vr(self.model, vr, self.ns, self.nc) {
+                Some(k) => Err(self.error(&format!("{function}: {} is not a {type_name} variable", k.name()))),
+                None => Err(self.error(&format!("{function}: unknown value reference {vr}"))),
+            },
+        }
+    }
+}
+
+/// (causality, variability) of a kind, from the table's rules.
+fn variables_row(model: ModelId, kind: Kind) -> (Causality, Variability) {
+    let _ = model;
+    match kind {
+        Kind::Time => (Causality::Independent, Variability::Continuous),
+        Kind::Stiffness | Kind::Damping => (Causality::Parameter, Variability::Tunable),
+        Kind::Gravity
+        | Kind::NodeMass
+        | Kind::InternalStep
+        | Kind::Variant
+        | Kind::Integrator
+        | Kind::NoiseSeed
+        | Kind::Noise
+        | Kind::MaxSteps
+        | Kind::InitialState(_) => (Causality::Parameter, Variability::Fixed),
+        Kind::RestLength(_) => (Causality::Input, Variability::Continuous),
+        Kind::State(_) | Kind::Tension(_) | Kind::CableLength(_) => (Causality::Output, Variability::Continuous),
+        Kind::Derivative(_) => (Causality::Local, Variability::Continuous),
+    }
+}
+
+/// Check that the fast rule above agrees with the table (used by tests).
+pub fn settable_rules_match_table(model: ModelId) -> bool {
+    variables(model)
+        .iter()
+        .all(|v| variables_row(model, v.kind) == (v.causality, v.variability))
+}
