@@ -11,11 +11,14 @@
 //! * [`fmi2`], [`fmi3`]: the C APIs (guarded, checked, translating only).
 //! * [`xml`]: the model-description generator.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
 pub mod serial;
+pub mod shims;
 pub mod vars;
 pub mod xml;
 
