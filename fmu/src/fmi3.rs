@@ -318,6 +318,23 @@ export! {
     }
 }
 
+/// A get/set of a type the model has no variables of (the values are never read or written).
+///
+/// # Safety
+/// `c` is null or a live handle; `vr` is null or `nvr` readable value references.
+unsafe fn none_of(
+    c: fmi3Instance,
+    f: &str,
+    vr: *const u32,
+    nvr: usize,
+    n_values: usize,
+    allowed: u32,
+    ty: &str,
+) -> fmi3Status {
+    // SAFETY: the caller's contract; the values pointer is not used.
+    unsafe { shims::no_such_type(c, f, &FMI3, vr, nvr, std::ptr::null(), n_values, false, allowed, ty) }
+}
+
 /// Get/set functions of types the model has no variables of: n = 0 is OK, anything else is
 /// an error naming the value reference.
 macro_rules! no_variables_of_type {
@@ -331,8 +348,8 @@ macro_rules! no_variables_of_type {
                 values: $ty,
                 nValues: usize,
             ) {
-                let values = values as *const c_void;
-                shims::no_such_type(instance, stringify!($name), &FMI3, valueReferences, nValueReferences, values, nValues, false, $mask, $type_name)
+                let _ = values;
+                none_of(instance, stringify!($name), valueReferences, nValueReferences, nValues, $mask, $type_name)
             }
         }
     };
@@ -367,9 +384,8 @@ export! {
         values: *mut *const u8,
         nValues: usize,
     ) {
-        let _ = valueSizes;
-        let values = values as *const c_void;
-        shims::no_such_type(instance, "fmi3GetBinary", &FMI3, valueReferences, nValueReferences, values, nValues, false, mask::GET, "Binary")
+        let _ = (valueSizes, values);
+        none_of(instance, "fmi3GetBinary", valueReferences, nValueReferences, nValues, mask::GET, "Binary")
     }
 }
 
@@ -383,25 +399,34 @@ export! {
         values: *const *const u8,
         nValues: usize,
     ) {
-        let _ = valueSizes;
-        let values = values as *const c_void;
-        shims::no_such_type(instance, "fmi3SetBinary", &FMI3, valueReferences, nValueReferences, values, nValues, false, mask::ANY, "Binary")
+        let _ = (valueSizes, values);
+        none_of(instance, "fmi3SetBinary", valueReferences, nValueReferences, nValues, mask::ANY, "Binary")
     }
 }
 
 export! {
     /// fmi3GetClock: the model has no clocks.
-    fn fmi3GetClock(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut bool) {
-        let values = values as *const c_void;
-        shims::no_such_type(instance, "fmi3GetClock", &FMI3, valueReferences, nValueReferences, values, nValueReferences, false, mask::ANY, "Clock")
+    fn fmi3GetClock(
+        instance: fmi3Instance,
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        values: *mut bool,
+    ) {
+        let _ = values;
+        none_of(instance, "fmi3GetClock", valueReferences, nValueReferences, nValueReferences, mask::ANY, "Clock")
     }
 }
 
 export! {
     /// fmi3SetClock: the model has no clocks.
-    fn fmi3SetClock(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const bool) {
-        let values = values as *const c_void;
-        shims::no_such_type(instance, "fmi3SetClock", &FMI3, valueReferences, nValueReferences, values, nValueReferences, false, mask::ANY, "Clock")
+    fn fmi3SetClock(
+        instance: fmi3Instance,
+        valueReferences: *const fmi3ValueReference,
+        nValueReferences: usize,
+        values: *const bool,
+    ) {
+        let _ = values;
+        none_of(instance, "fmi3SetClock", valueReferences, nValueReferences, nValueReferences, mask::ANY, "Clock")
     }
 }
 

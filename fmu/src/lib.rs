@@ -8,7 +8,8 @@
 //! * [`vars`]: the variable table, the single source of the model descriptions.
 //! * [`instance`]: the version-independent instance (state machine, dispatch, step, FMU
 //!   state, derivatives); [`serial`]: the serialized FMU-state format.
-//! * [`fmi2`], [`fmi3`]: the C APIs (guarded, checked, translating only).
+//! * [`fmi2`], [`fmi3`]: the C APIs, thin shims over [`shims`] (the export bodies both share) and
+//!   [`ffi`] (guards, handles, checked arguments, the status mapping).
 //! * [`xml`]: the model-description generator.
 
 #![deny(clippy::undocumented_unsafe_blocks)]
