@@ -6,7 +6,7 @@
 use std::ffi::{CStr, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use crate::instance::{CallResult, Instance, Status};
+use crate::instance::{CallResult, FmuError, Instance, Status};
 
 /// A C status code: `fmi2Status` and `fmi3Status` are both C `int`s with the same values
 /// (OK 0, Warning 1, Discard 2, Error 3, Fatal 4).
@@ -23,15 +23,6 @@ pub const FATAL: RawStatus = 4;
 #[inline]
 pub fn code(s: Status) -> RawStatus {
     s as RawStatus
-}
-
-/// The C code of a call's result (the message was logged where the error arose).
-#[inline]
-pub fn status_of(r: CallResult<()>) -> RawStatus {
-    match r {
-        Ok(()) => OK,
-        Err(s) => code(s),
-    }
 }
 
 /// Run `f`, turning a panic into `on_panic` (a Rust panic never unwinds into the importer).
@@ -91,8 +82,9 @@ pub unsafe fn guard_instance(c: *mut c_void, f: impl FnOnce() -> RawStatus) -> R
 }
 
 /// The common frame of every call on an instance: guarded ([`guard_instance`]); a NULL handle
-/// is Error, a poisoned instance Error with a message; then `body`, whose result becomes the
-/// C status.
+/// is Error, a poisoned instance Error with a message; then `body`. This is the edge where a
+/// call's [`FmuError`] is mapped, once, to its FMI status and logged message
+/// ([`Instance::report`]).
 ///
 /// # Safety
 /// `c` is null or a handle from [`into_handle`] not yet freed.
@@ -100,8 +92,11 @@ pub unsafe fn call(c: *mut c_void, body: impl FnOnce(&mut Instance) -> CallResul
     // SAFETY: the caller's contract on `c`.
     unsafe {
         guard_instance(c, || match instance(c) {
-            Some(i) if i.is_poisoned() => code(i.error("the instance is unusable after an internal error: free it")),
-            Some(i) => status_of(body(i)),
+            Some(i) if i.is_poisoned() => code(i.report(FmuError::Poisoned)),
+            Some(i) => match body(i) {
+                Ok(()) => OK,
+                Err(e) => code(i.report(e)),
+            },
             None => ERROR,
         })
     }
@@ -140,49 +135,43 @@ pub unsafe fn out_slice<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 }
 
 /// `Some(v)`, or Error with "`function`: `what` is NULL" logged.
-fn non_null<T>(inst: &Instance, function: &str, v: Option<T>, what: &str) -> CallResult<T> {
-    v.ok_or_else(|| inst.error(&format!("{function}: {what} is NULL")))
+fn non_null<T>(function: &str, v: Option<T>, what: &str) -> CallResult<T> {
+    v.ok_or_else(|| FmuError::InvalidArgument(format!("{function}: {what} is NULL")))
 }
 
 /// The argument array `p` of `n` elements ([`in_slice`]); NULL with n > 0 is an Error naming it.
 ///
 /// # Safety
 /// If non-null, `p` must point to `n` readable `T`.
-pub unsafe fn input<'a, T>(inst: &Instance, function: &str, p: *const T, n: usize, what: &str) -> CallResult<&'a [T]> {
+pub unsafe fn input<'a, T>(function: &str, p: *const T, n: usize, what: &str) -> CallResult<&'a [T]> {
     // SAFETY: the caller's contract on `p`.
-    non_null(inst, function, unsafe { in_slice(p, n) }, what)
+    non_null(function, unsafe { in_slice(p, n) }, what)
 }
 
 /// The result array `p` of `n` elements ([`out_slice`]); NULL with n > 0 is an Error naming it.
 ///
 /// # Safety
 /// If non-null, `p` must point to `n` writable `T`.
-pub unsafe fn output<'a, T>(
-    inst: &Instance,
-    function: &str,
-    p: *mut T,
-    n: usize,
-    what: &str,
-) -> CallResult<&'a mut [T]> {
+pub unsafe fn output<'a, T>(function: &str, p: *mut T, n: usize, what: &str) -> CallResult<&'a mut [T]> {
     // SAFETY: the caller's contract on `p`.
-    non_null(inst, function, unsafe { out_slice(p, n) }, what)
+    non_null(function, unsafe { out_slice(p, n) }, what)
 }
 
 /// The single result `*p`; NULL is an Error naming it.
 ///
 /// # Safety
 /// If non-null, `p` must be valid for writes of one `T`.
-pub unsafe fn out_ref<'a, T>(inst: &Instance, function: &str, p: *mut T, what: &str) -> CallResult<&'a mut T> {
+pub unsafe fn out_ref<'a, T>(function: &str, p: *mut T, what: &str) -> CallResult<&'a mut T> {
     // SAFETY: the caller's contract on `p`.
-    non_null(inst, function, unsafe { p.as_mut() }, what)
+    non_null(function, unsafe { p.as_mut() }, what)
 }
 
 /// FMI 3's `nValues` must equal `nValueReferences` (every variable is a scalar).
-pub fn check_n_values(inst: &Instance, function: &str, nvr: usize, n_values: usize) -> CallResult<()> {
+pub fn check_n_values(function: &str, nvr: usize, n_values: usize) -> CallResult<()> {
     if nvr == n_values {
         Ok(())
     } else {
-        Err(inst.error(&format!(
+        Err(FmuError::InvalidArgument(format!(
             "{function}: nValues = {n_values} must equal nValueReferences = {nvr} (every variable is a scalar)"
         )))
     }

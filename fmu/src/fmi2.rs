@@ -7,7 +7,7 @@
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
 use crate::ffi::{c_string, call, code, free_handle, guard, into_handle, out_ref, text};
-use crate::instance::{Instance, Logger, Status, mask};
+use crate::instance::{CallResult, FmuError, Instance, Logger, Status, mask};
 use crate::shims::{self, DerivativeArgs, FMI2};
 
 /// fmi2Component.
@@ -234,7 +234,7 @@ export! {
 }
 
 /// fmi2Boolean results: the values are converted only when the whole get succeeded.
-fn get_boolean(inst: &mut Instance, f: &str, vrs: &[u32], values: &mut [fmi2Boolean]) -> Result<(), Status> {
+fn get_boolean(inst: &mut Instance, f: &str, vrs: &[u32], values: &mut [fmi2Boolean]) -> CallResult<()> {
     let mut b = vec![false; vrs.len()];
     inst.get_boolean(f, vrs, &mut b)?;
     for (o, v) in values.iter_mut().zip(b) {
@@ -244,7 +244,7 @@ fn get_boolean(inst: &mut Instance, f: &str, vrs: &[u32], values: &mut [fmi2Bool
 }
 
 /// fmi2Boolean arguments: any non-zero value is true.
-fn set_boolean(inst: &mut Instance, f: &str, vrs: &[u32], values: &[fmi2Boolean]) -> Result<(), Status> {
+fn set_boolean(inst: &mut Instance, f: &str, vrs: &[u32], values: &[fmi2Boolean]) -> CallResult<()> {
     let b: Vec<bool> = values.iter().map(|&v| v != 0).collect();
     inst.set_boolean(f, vrs, &b)
 }
@@ -369,11 +369,11 @@ export! {
         value: *const fmi2Real,
     ) {
         let _ = (vr, order, value);
-        call(c, |i| match nvr {
+        call(c, |_| match nvr {
             0 => Ok(()),
-            _ => Err(i.error(
+            _ => Err(FmuError::Unsupported(String::from(
                 "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs = false): inputs are held constant over a step",
-            )),
+            ))),
         })
     }
 }
@@ -388,9 +388,9 @@ export! {
         value: *mut fmi2Real,
     ) {
         let _ = (vr, order, value);
-        call(c, |i| match nvr {
+        call(c, |_| match nvr {
             0 => Ok(()),
-            _ => Err(i.error("fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder = 0)")),
+            _ => Err(FmuError::Unsupported(String::from("fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder = 0)"))),
         })
     }
 }
@@ -412,7 +412,7 @@ export! {
 export! {
     /// fmi2CancelStep: steps are synchronous, there is nothing to cancel.
     fn fmi2CancelStep(c: fmi2Component) {
-        call(c, |i| Err(i.error("fmi2CancelStep: not supported (canRunAsynchronuously = false)")))
+        call(c, |_| Err(FmuError::Unsupported(String::from("fmi2CancelStep: not supported (canRunAsynchronuously = false)"))))
     }
 }
 
@@ -429,16 +429,11 @@ fn status_kind_name(s: c_int) -> String {
 
 /// Discard for a status kind the function does not provide, with a message saying which
 /// kinds it does (a Discard without a message leaves the importer guessing).
-fn unsupported_status(inst: &Instance, f: &str, s: c_int, supported: &str) -> Status {
-    inst.log(
-        Status::Discard,
-        "logStatusWarning",
-        &format!(
-            "{f}: status kind {} is not provided by this function ({supported})",
-            status_kind_name(s)
-        ),
-    );
-    Status::Discard
+fn unsupported_status(f: &str, s: c_int, supported: &str) -> FmuError {
+    FmuError::Discarded(format!(
+        "{f}: status kind {} is not provided by this function ({supported})",
+        status_kind_name(s)
+    ))
 }
 
 export! {
@@ -447,9 +442,9 @@ export! {
     fn fmi2GetStatus(c: fmi2Component, s: c_int, value: *mut fmi2Status) {
         call(c, |i| {
             let f = "fmi2GetStatus";
-            let out = out_ref(i, f, value, "value")?;
+            let out = out_ref(f, value, "value")?;
             if s != 0 {
-                return Err(unsupported_status(i, f, s, "only fmi2DoStepStatus"));
+                return Err(unsupported_status(f, s, "only fmi2DoStepStatus"));
             }
             *out = if i.last_step_discarded() { FMI2_DISCARD } else { FMI2_OK };
             Ok(())
@@ -462,9 +457,9 @@ export! {
     fn fmi2GetRealStatus(c: fmi2Component, s: c_int, value: *mut fmi2Real) {
         call(c, |i| {
             let f = "fmi2GetRealStatus";
-            let out = out_ref(i, f, value, "value")?;
+            let out = out_ref(f, value, "value")?;
             if s != 2 {
-                return Err(unsupported_status(i, f, s, "only fmi2LastSuccessfulTime"));
+                return Err(unsupported_status(f, s, "only fmi2LastSuccessfulTime"));
             }
             *out = i.time();
             Ok(())
@@ -476,18 +471,18 @@ export! {
     /// fmi2GetIntegerStatus: no integer status.
     fn fmi2GetIntegerStatus(c: fmi2Component, s: c_int, value: *mut fmi2Integer) {
         let _ = value;
-        call(c, |i| Err(unsupported_status(i, "fmi2GetIntegerStatus", s, "the FMU has no integer status")))
+        call(c, |_| Err(unsupported_status("fmi2GetIntegerStatus", s, "the FMU has no integer status")))
     }
 }
 
 export! {
     /// fmi2GetBooleanStatus (fmi2Terminated: never).
     fn fmi2GetBooleanStatus(c: fmi2Component, s: c_int, value: *mut fmi2Boolean) {
-        call(c, |i| {
+        call(c, |_| {
             let f = "fmi2GetBooleanStatus";
-            let out = out_ref(i, f, value, "value")?;
+            let out = out_ref(f, value, "value")?;
             if s != 3 {
-                return Err(unsupported_status(i, f, s, "only fmi2Terminated"));
+                return Err(unsupported_status(f, s, "only fmi2Terminated"));
             }
             *out = 0;
             Ok(())
@@ -499,9 +494,8 @@ export! {
     /// fmi2GetStringStatus: no string status (fmi2PendingStatus never applies).
     fn fmi2GetStringStatus(c: fmi2Component, s: c_int, value: *mut fmi2String) {
         let _ = value;
-        call(c, |i| {
+        call(c, |_| {
             Err(unsupported_status(
-                i,
                 "fmi2GetStringStatus",
                 s,
                 "steps are synchronous, there is no pending-step text",
@@ -539,7 +533,7 @@ export! {
     fn fmi2NewDiscreteStates(c: fmi2Component, eventInfo: *mut fmi2EventInfo) {
         call(c, |i| {
             let f = "fmi2NewDiscreteStates";
-            let info = out_ref(i, f, eventInfo, "eventInfo")?;
+            let info = out_ref(f, eventInfo, "eventInfo")?;
             i.update_discrete_states(f)?;
             *info = fmi2EventInfo {
                 newDiscreteStatesNeeded: 0,

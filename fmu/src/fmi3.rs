@@ -8,7 +8,7 @@
 use std::ffi::{c_char, c_void};
 
 use crate::ffi::{c_string, call, check_n_values, code, free_handle, guard, input, into_handle, out_ref, text};
-use crate::instance::{Instance, Logger, Status, mask};
+use crate::instance::{FmuError, Instance, Logger, Status, mask};
 use crate::shims::{self, DerivativeArgs, FMI3};
 
 /// fmi3Instance.
@@ -309,9 +309,9 @@ export! {
     ) {
         call(instance, |i| {
             let f = "fmi3SetBoolean";
-            check_n_values(i, f, nValueReferences, nValues)?;
-            let vals = input(i, f, values as *const u8, nValues, "values")?;
-            let vrs = input(i, f, valueReferences, nValueReferences, "valueReferences")?;
+            check_n_values(f, nValueReferences, nValues)?;
+            let vals = input(f, values as *const u8, nValues, "values")?;
+            let vrs = input(f, valueReferences, nValueReferences, "valueReferences")?;
             let b: Vec<bool> = vals.iter().map(|&v| v != 0).collect();
             i.set_boolean(f, vrs, &b)
         })
@@ -437,7 +437,7 @@ macro_rules! unsupported {
             #[doc = concat!(stringify!($name), ": not supported (", $reason, ").")]
             fn $name(instance: fmi3Instance $(, $arg: $ty)*) {
                 $(let _ = $arg;)*
-                call(instance, |i| Err(i.error(concat!(stringify!($name), ": not supported (", $reason, ")"))))
+                call(instance, |_| Err(FmuError::Unsupported(concat!(stringify!($name), ": not supported (", $reason, ")").into())))
             }
         }
     };
@@ -648,10 +648,10 @@ export! {
         let _ = noSetFMUStatePriorToCurrentPoint;
         call(instance, |i| {
             let f = "fmi3DoStep";
-            let ev = out_ref(i, f, eventHandlingNeeded, "eventHandlingNeeded")?;
-            let term = out_ref(i, f, terminateSimulation, "terminateSimulation")?;
-            let early = out_ref(i, f, earlyReturn, "earlyReturn")?;
-            let last = out_ref(i, f, lastSuccessfulTime, "lastSuccessfulTime")?;
+            let ev = out_ref(f, eventHandlingNeeded, "eventHandlingNeeded")?;
+            let term = out_ref(f, terminateSimulation, "terminateSimulation")?;
+            let early = out_ref(f, earlyReturn, "earlyReturn")?;
+            let last = out_ref(f, lastSuccessfulTime, "lastSuccessfulTime")?;
             let r = i.do_step(f, currentCommunicationPoint, communicationStepSize);
             *ev = false;
             *term = false;
@@ -683,13 +683,13 @@ export! {
         call(instance, |i| {
             let f = "fmi3UpdateDiscreteStates";
             let outs = [
-                out_ref(i, f, discreteStatesNeedUpdate, "discreteStatesNeedUpdate")?,
-                out_ref(i, f, terminateSimulation, "terminateSimulation")?,
-                out_ref(i, f, nominalsOfContinuousStatesChanged, "nominalsOfContinuousStatesChanged")?,
-                out_ref(i, f, valuesOfContinuousStatesChanged, "valuesOfContinuousStatesChanged")?,
-                out_ref(i, f, nextEventTimeDefined, "nextEventTimeDefined")?,
+                out_ref(f, discreteStatesNeedUpdate, "discreteStatesNeedUpdate")?,
+                out_ref(f, terminateSimulation, "terminateSimulation")?,
+                out_ref(f, nominalsOfContinuousStatesChanged, "nominalsOfContinuousStatesChanged")?,
+                out_ref(f, valuesOfContinuousStatesChanged, "valuesOfContinuousStatesChanged")?,
+                out_ref(f, nextEventTimeDefined, "nextEventTimeDefined")?,
             ];
-            let next = out_ref(i, f, nextEventTime, "nextEventTime")?;
+            let next = out_ref(f, nextEventTime, "nextEventTime")?;
             i.update_discrete_states(f)?;
             for o in outs {
                 *o = false;
@@ -772,7 +772,7 @@ export! {
     fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, nEventIndicators: *mut usize) {
         call(instance, |i| {
             let f = "fmi3GetNumberOfEventIndicators";
-            let out = out_ref(i, f, nEventIndicators, "nEventIndicators")?;
+            let out = out_ref(f, nEventIndicators, "nEventIndicators")?;
             i.number_of_states(f)?;
             *out = 0;
             Ok(())
@@ -785,7 +785,7 @@ export! {
     fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, nContinuousStates: *mut usize) {
         call(instance, |i| {
             let f = "fmi3GetNumberOfContinuousStates";
-            let out = out_ref(i, f, nContinuousStates, "nContinuousStates")?;
+            let out = out_ref(f, nContinuousStates, "nContinuousStates")?;
             *out = i.number_of_states(f)?;
             Ok(())
         })

@@ -23,5 +23,5 @@ pub mod shims;
 pub mod vars;
 pub mod xml;
 
-pub use instance::{Instance, Status};
+pub use instance::{FmuError, Instance, Status};
 pub use vars::{Kind, ModelId, Variable, variables};

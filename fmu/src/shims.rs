@@ -7,7 +7,7 @@
 use std::ffi::{c_char, c_void};
 
 use crate::ffi::{RawStatus, call, check_n_values, input, out_ref, output, text};
-use crate::instance::{CallResult, Instance, LOG_CATEGORIES, mask};
+use crate::instance::{CallResult, FmuError, Instance, LOG_CATEGORIES, mask};
 
 /// The argument names a version's messages use.
 pub struct Names {
@@ -52,10 +52,10 @@ pub unsafe fn set_debug_logging(
     // SAFETY: the caller's contract on `c` and `categories`.
     unsafe {
         call(c, |inst| {
-            for &cat in input(inst, f, categories, n, "categories")? {
+            for &cat in input(f, categories, n, "categories")? {
                 let name = text(cat);
                 if !LOG_CATEGORIES.iter().any(|(n, _)| *n == name) {
-                    return Err(inst.error(&format!("{f}: unknown log category {name:?}")));
+                    return Err(FmuError::InvalidArgument(format!("{f}: unknown log category {name:?}")));
                 }
             }
             inst.set_debug_logging(on);
@@ -83,9 +83,9 @@ pub unsafe fn get<T>(
     // SAFETY: the caller's contract on the arguments.
     unsafe {
         call(c, |inst| {
-            check_n_values(inst, f, nvr, n_values)?;
-            let vrs = input(inst, f, vr, nvr, names.vr)?;
-            let out = output(inst, f, values, n_values, names.values)?;
+            check_n_values(f, nvr, n_values)?;
+            let vrs = input(f, vr, nvr, names.vr)?;
+            let out = output(f, values, n_values, names.values)?;
             get(inst, f, vrs, out)
         })
     }
@@ -108,9 +108,9 @@ pub unsafe fn set<T>(
     // SAFETY: the caller's contract on the arguments.
     unsafe {
         call(c, |inst| {
-            check_n_values(inst, f, nvr, n_values)?;
-            let vrs = input(inst, f, vr, nvr, names.vr)?;
-            let vals = input(inst, f, values, n_values, names.values)?;
+            check_n_values(f, nvr, n_values)?;
+            let vrs = input(f, vr, nvr, names.vr)?;
+            let vals = input(f, values, n_values, names.values)?;
             set(inst, f, vrs, vals)
         })
     }
@@ -136,10 +136,10 @@ pub unsafe fn no_such_type(
     // SAFETY: the caller's contract on the arguments.
     unsafe {
         call(c, |inst| {
-            check_n_values(inst, f, nvr, n_values)?;
-            let vrs = input(inst, f, vr, nvr, names.vr)?;
+            check_n_values(f, nvr, n_values)?;
+            let vrs = input(f, vr, nvr, names.vr)?;
             if check_values && n_values > 0 && values.is_null() {
-                return Err(inst.error(&format!("{f}: {} is NULL", names.values)));
+                return Err(FmuError::InvalidArgument(format!("{f}: {} is NULL", names.values)));
             }
             inst.no_such_type(f, allowed, vrs, type_name)
         })
@@ -154,7 +154,7 @@ pub unsafe fn get_fmu_state(c: *mut c_void, f: &str, names: &Names, slot: *mut *
     // SAFETY: the caller's contract on `c` and `slot`.
     unsafe {
         call(c, |inst| {
-            let slot = out_ref(inst, f, slot, names.fmu_state)?;
+            let slot = out_ref(f, slot, names.fmu_state)?;
             inst.check_phase(f, mask::FMU_STATE)?;
             *slot = inst.get_fmu_state(f, *slot as usize)? as *mut c_void;
             Ok(())
@@ -171,7 +171,7 @@ pub unsafe fn set_fmu_state(c: *mut c_void, f: &str, names: &Names, state: *mut 
     unsafe {
         call(c, |inst| {
             if state.is_null() {
-                return Err(inst.error(&format!("{f}: {} is NULL", names.fmu_state)));
+                return Err(FmuError::InvalidArgument(format!("{f}: {} is NULL", names.fmu_state)));
             }
             inst.check_phase(f, mask::FMU_STATE)?;
             inst.set_fmu_state(f, state as usize)
@@ -205,7 +205,7 @@ pub unsafe fn serialized_size(c: *mut c_void, f: &str, state: *mut c_void, size:
     // SAFETY: the caller's contract on `c` and `size`.
     unsafe {
         call(c, |inst| {
-            let out = out_ref(inst, f, size, "size")?;
+            let out = out_ref(f, size, "size")?;
             *out = inst.serialize_fmu_state(f, state as usize)?.len();
             Ok(())
         })
@@ -222,12 +222,12 @@ pub unsafe fn serialize(c: *mut c_void, f: &str, state: *mut c_void, buffer: *mu
         call(c, |inst| {
             let bytes = inst.serialize_fmu_state(f, state as usize)?;
             if size < bytes.len() {
-                return Err(inst.error(&format!(
+                return Err(FmuError::InvalidArgument(format!(
                     "{f}: size = {size} is smaller than the state ({} bytes)",
                     bytes.len()
                 )));
             }
-            let out = output(inst, f, buffer, size, "serializedState")?;
+            let out = output(f, buffer, size, "serializedState")?;
             out[..bytes.len()].copy_from_slice(&bytes);
             Ok(())
         })
@@ -250,8 +250,8 @@ pub unsafe fn deserialize(
     // SAFETY: the caller's contract on the arguments.
     unsafe {
         call(c, |inst| {
-            let bytes = input(inst, f, bytes, size, "serializedState")?;
-            let slot = out_ref(inst, f, slot, names.fmu_state)?;
+            let bytes = input(f, bytes, size, "serializedState")?;
+            let slot = out_ref(f, slot, names.fmu_state)?;
             *slot = inst.deserialize_fmu_state(f, bytes, *slot as usize)? as *mut c_void;
             Ok(())
         })
@@ -285,20 +285,20 @@ pub unsafe fn derivative(c: *mut c_void, f: &str, a: DerivativeArgs, adjoint: bo
     unsafe {
         call(c, |inst| {
             if !adjoint && (ns != nk || nsens != nu) {
-                return Err(inst.error(&format!(
+                return Err(FmuError::InvalidArgument(format!(
                     "{f}: nSeed = {ns} must equal nKnowns = {nk} and nSensitivity = {nsens} must equal nUnknowns = {nu}"
                 )));
             }
             if adjoint && (ns != nu || nsens != nk) {
-                return Err(inst.error(&format!(
+                return Err(FmuError::InvalidArgument(format!(
                     "{f}: nSeed = {ns} must equal nUnknowns = {nu} and nSensitivity = {nsens} must equal nKnowns = {nk}"
                 )));
             }
             let [n_unknowns, n_knowns, n_seed, n_sensitivity] = a.names;
-            let unknowns = input(inst, f, a.unknowns.0, nu, n_unknowns)?;
-            let knowns = input(inst, f, a.knowns.0, nk, n_knowns)?;
-            let seed = input(inst, f, a.seed.0, ns, n_seed)?;
-            let out = output(inst, f, a.sensitivity.0, nsens, n_sensitivity)?;
+            let unknowns = input(f, a.unknowns.0, nu, n_unknowns)?;
+            let knowns = input(f, a.knowns.0, nk, n_knowns)?;
+            let seed = input(f, a.seed.0, ns, n_seed)?;
+            let out = output(f, a.sensitivity.0, nsens, n_sensitivity)?;
             if adjoint {
                 inst.adjoint_derivative(f, unknowns, knowns, seed, out)
             } else {
@@ -323,7 +323,7 @@ pub unsafe fn me_in(
     // SAFETY: the caller's contract on `c` and `x`.
     unsafe {
         call(c, |inst| {
-            let x = input(inst, f, x, n, what)?;
+            let x = input(f, x, n, what)?;
             body(inst, f, x)
         })
     }
@@ -344,7 +344,7 @@ pub unsafe fn me_out(
     // SAFETY: the caller's contract on `c` and `out`.
     unsafe {
         call(c, |inst| {
-            let out = output(inst, f, out, n, what)?;
+            let out = output(f, out, n, what)?;
             body(inst, f, out)
         })
     }
@@ -364,8 +364,8 @@ pub unsafe fn completed_integrator_step<T: Default>(
     // SAFETY: the caller's contract on the arguments.
     unsafe {
         call(c, |inst| {
-            let ev = out_ref(inst, f, enter_event_mode, "enterEventMode")?;
-            let term = out_ref(inst, f, terminate, "terminateSimulation")?;
+            let ev = out_ref(f, enter_event_mode, "enterEventMode")?;
+            let term = out_ref(f, terminate, "terminateSimulation")?;
             inst.completed_integrator_step(f)?;
             *ev = T::default();
             *term = T::default();

@@ -16,7 +16,7 @@ use std::process::Command;
 
 use ultraspine_fmu::vars::{Kind, ModelId, Start, variables};
 use ultraspine_fmu::xml::{FmiVersion, causality_text, esc, model_description, start_text, variability_text};
-use ultraspine_fmu::{Instance, Status};
+use ultraspine_fmu::{FmuError, Instance};
 use zip::write::SimpleFileOptions;
 
 type Result<T> = std::result::Result<T, String>;
@@ -140,7 +140,7 @@ fn build_library(glibc: Option<&str>) -> Result<PathBuf> {
 fn reference_csv(model: ModelId) -> Result<String> {
     let mut inst = Instance::new(model.token(), "reference", None, false).ok_or("instantiate failed")?;
     let (stop, step) = model.default_experiment();
-    let fail = |s: Status| format!("reference run of {} failed: {s:?}", model.identifier());
+    let fail = |e: FmuError| format!("reference run of {} failed: {e}", model.identifier());
     inst.setup_experiment("setup", 0.0, Some(stop)).map_err(fail)?;
     inst.enter_initialization("reference").map_err(fail)?;
     inst.exit_initialization("reference").map_err(fail)?;
@@ -358,7 +358,7 @@ fn bench_native(seconds: f64) -> Result<()> {
             std::hint::black_box(spine.cable_lengths());
         });
         let mut inst = Instance::new(m.token(), "bench", None, false).ok_or("instantiate failed")?;
-        let fail = |s: Status| format!("{s:?}");
+        let fail = |e: FmuError| e.to_string();
         inst.setup_experiment("setup", 0.0, None).map_err(fail)?;
         inst.enter_initialization("bench").map_err(fail)?;
         inst.exit_initialization("bench").map_err(fail)?;

@@ -5,7 +5,7 @@
 
 use ultraspine_core::SpineError;
 
-use super::{CallResult, Instance, Status, input_error, mask};
+use super::{CallResult, FmuError, Instance, Status, input_error, mask};
 use crate::vars::MAX_TOTAL_STEPS;
 
 impl Instance {
@@ -19,13 +19,13 @@ impl Instance {
     pub fn steps_for(&mut self, function: &str, t: f64, dt: f64) -> CallResult<u64> {
         let h = self.sim.cfg.internal_step;
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(self.error(&format!(
+            return Err(FmuError::InvalidArgument(format!(
                 "{function}: communicationStepSize = {dt}: must be finite and > 0"
             )));
         }
         let now = self.time();
         if !t.is_finite() || (t - now).abs() > 0.5 * h * (1.0 + 1e-9) + 1e-12 * now.abs().max(1.0) {
-            return Err(self.error(&format!(
+            return Err(FmuError::InvalidArgument(format!(
                 "{function}: currentCommunicationPoint = {t} does not match the FMU time {now} (internal step h = {h} s)"
             )));
         }
@@ -34,7 +34,7 @@ impl Instance {
             // The tolerance absorbs a master's accumulated rounding of t, not a real overshoot.
             && end - stop > 1e-9 * h + 1e-12 * stop.abs().max(1.0)
         {
-            return Err(self.error(&format!(
+            return Err(FmuError::InvalidArgument(format!(
                 "{function}: currentCommunicationPoint + communicationStepSize = {end} is past the stop time \
                  {stop} (stopTimeDefined at initialization)"
             )));
@@ -42,7 +42,7 @@ impl Instance {
         let exact = (end - self.sim.start_time) / h;
         let target = exact.round();
         if !(target.is_finite() && target <= MAX_TOTAL_STEPS as f64) {
-            return Err(self.error(&format!(
+            return Err(FmuError::InvalidArgument(format!(
                 "{function}: communicationStepSize = {dt}: the end time {end} is beyond {MAX_TOTAL_STEPS} internal \
                  steps of h = {h} s from the start (step counts must stay exact)"
             )));
@@ -50,7 +50,7 @@ impl Instance {
         let n = (target as u64).saturating_sub(self.sim.spine.steps());
         let max = self.sim.cfg.max_steps;
         if n > max as u64 {
-            return Err(self.error(&format!(
+            return Err(FmuError::InvalidArgument(format!(
                 "{function}: communicationStepSize = {dt} needs {n} internal steps of h = {h} s, more than \
                  max_internal_steps_per_communication_step = {max} (split the step or raise the parameter)"
             )));
@@ -88,8 +88,7 @@ impl Instance {
                     SpineError::Diverged { .. } => e.to_string(),
                     e => input_error(e),
                 };
-                self.log(Status::Discard, "logStatusWarning", &format!("{function}: {msg}"));
-                Err(Status::Discard)
+                Err(FmuError::Discarded(format!("{function}: {msg}")))
             }
         }
     }

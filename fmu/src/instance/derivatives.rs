@@ -2,7 +2,7 @@
 //! knowns and unknowns decoded and checked, the seeds assembled into tangent directions, and
 //! each direction pushed through the `jvp` kernel.
 
-use super::{CallResult, Instance, mask};
+use super::{CallResult, FmuError, Instance, mask};
 use crate::vars::Kind;
 
 impl Instance {
@@ -66,7 +66,7 @@ impl Instance {
             match self.decode(function, vr)? {
                 k @ (Kind::State(_) | Kind::RestLength(_)) => kk.push(k),
                 k => {
-                    return Err(self.error(&format!(
+                    return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not a known of the directional derivatives (rest_length[j] or state[i])",
                         k.name()
                     )));
@@ -78,7 +78,7 @@ impl Instance {
             match self.decode(function, vr)? {
                 k @ (Kind::State(_) | Kind::Tension(_) | Kind::CableLength(_) | Kind::Derivative(_)) => uk.push(k),
                 k => {
-                    return Err(self.error(&format!(
+                    return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not an unknown of the directional derivatives \
                          (state[i], tension[j], cable_length[j] or der(state[i]))",
                         k.name()

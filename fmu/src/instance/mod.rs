@@ -225,8 +225,51 @@ pub struct Instance {
     rounding_reported: bool,
 }
 
-/// The result of a call that failed: the status and the message already logged.
-pub type CallResult<T> = Result<T, Status>;
+/// Why a call failed. The instance returns these without logging; the C-API edge
+/// (`ffi::call`) maps each, once, to its FMI status and logs its message
+/// ([`Instance::report`]). Messages start with the FMI function's name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FmuError {
+    /// The call is not allowed in the current phase, or not for this interface (Error).
+    IllegalCall(String),
+    /// A bad argument or value: NULL, a count, an unknown value reference or FMU state, a value
+    /// or parameter set the model refuses, a malformed serialized state (Error; nothing changed).
+    InvalidArgument(String),
+    /// A function or mode the FMU does not provide (Error).
+    Unsupported(String),
+    /// The model cannot be evaluated here (a non-finite result), the integration failed, or a
+    /// status kind is not provided: the state is unchanged (Discard).
+    Discarded(String),
+    /// A panic was caught in an earlier call: only FreeInstance is allowed (Error).
+    Poisoned,
+}
+
+impl FmuError {
+    /// The FMI status and the log category of this error.
+    pub fn status(&self) -> (Status, &'static str) {
+        match self {
+            FmuError::Discarded(_) => (Status::Discard, "logStatusWarning"),
+            _ => (Status::Error, "logStatusError"),
+        }
+    }
+}
+
+impl std::fmt::Display for FmuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FmuError::IllegalCall(m)
+            | FmuError::InvalidArgument(m)
+            | FmuError::Unsupported(m)
+            | FmuError::Discarded(m) => f.write_str(m),
+            FmuError::Poisoned => f.write_str("the instance is unusable after an internal error: free it"),
+        }
+    }
+}
+
+impl std::error::Error for FmuError {}
+
+/// The result of a call: the value, or why it failed (not yet logged).
+pub type CallResult<T> = Result<T, FmuError>;
 
 impl Instance {
     /// A new instance of the model whose token is `token`; `None` (after logging why) if the
@@ -365,6 +408,14 @@ impl Instance {
         self.log(Status::Ok, "logEvents", msg);
     }
 
+    /// Log a failed call's message (always: its status is Discard or Error) and return its
+    /// status: the one place an [`FmuError`] becomes an FMI status.
+    pub fn report(&self, e: FmuError) -> Status {
+        let (status, category) = e.status();
+        self.log(status, category, &e.to_string());
+        status
+    }
+
     /// Log an error and return its status.
     pub fn error(&self, msg: &str) -> Status {
         self.log(Status::Error, "logStatusError", msg);
@@ -376,7 +427,7 @@ impl Instance {
         if self.phase as u32 & allowed != 0 {
             Ok(())
         } else {
-            Err(self.error(&format!(
+            Err(FmuError::IllegalCall(format!(
                 "{function}: illegal call sequence: not allowed in phase {:?}",
                 self.phase
             )))
@@ -385,15 +436,15 @@ impl Instance {
 
     fn decode(&self, function: &str, vr: u32) -> CallResult<Kind> {
         Kind::from_vr(self.model, vr, self.ns, self.nc)
-            .ok_or_else(|| self.error(&format!("{function}: unknown value reference {vr}")))
+            .ok_or_else(|| FmuError::InvalidArgument(format!("{function}: unknown value reference {vr}")))
     }
 
     /// Record the start time (FMI 2 setupExperiment / FMI 3 enterInitializationMode).
     pub fn setup_experiment(&mut self, function: &str, start_time: f64, stop_time: Option<f64>) -> CallResult<()> {
-        check_experiment(start_time, stop_time).map_err(|e| self.error(&format!("{function}: {e}")))?;
+        check_experiment(start_time, stop_time).map_err(|e| FmuError::InvalidArgument(format!("{function}: {e}")))?;
         let mut sim = match Sim::fresh(self.model, self.sim.cfg.clone(), self.sim.u.clone(), start_time) {
             Ok(s) => s,
-            Err(e) => return Err(self.error(&format!("{function}: {e}"))),
+            Err(e) => return Err(FmuError::InvalidArgument(format!("{function}: {e}"))),
         };
         sim.stop_time = stop_time;
         self.sim = sim;
@@ -412,7 +463,7 @@ impl Instance {
     pub fn exit_initialization(&mut self, function: &str) -> CallResult<()> {
         self.check_phase(function, mask::INIT)?;
         if let Err(e) = self.sim.spine.model().check_input(&self.sim.u) {
-            return Err(self.error(&format!("{function}: {}", input_error(e))));
+            return Err(FmuError::InvalidArgument(format!("{function}: {}", input_error(e))));
         }
         self.phase = if self.model_exchange { Phase::Event } else { Phase::Step };
         self.rounding_reported = false;

@@ -2,7 +2,7 @@
 //! (`state[i]`, checked), their derivatives (the core's `derivative`), nominals, and the
 //! (empty) event indicators. A Model Exchange call on a Co-Simulation instance is refused.
 
-use super::{CallResult, Instance, Phase, mask, state_error};
+use super::{CallResult, FmuError, Instance, Phase, mask, state_error};
 use crate::vars::Kind;
 
 impl Instance {
@@ -13,7 +13,7 @@ impl Instance {
 
     fn check_me(&self, function: &str, allowed: u32) -> CallResult<()> {
         if !self.model_exchange {
-            return Err(self.error(&format!(
+            return Err(FmuError::IllegalCall(format!(
                 "{function}: a Model Exchange function, but this is a Co-Simulation instance"
             )));
         }
@@ -24,7 +24,9 @@ impl Instance {
         if n == expected {
             Ok(())
         } else {
-            Err(self.error(&format!("{function}: {what} = {n}, expected {expected}")))
+            Err(FmuError::InvalidArgument(format!(
+                "{function}: {what} = {n}, expected {expected}"
+            )))
         }
     }
 
@@ -56,7 +58,7 @@ impl Instance {
     pub fn set_time(&mut self, function: &str, t: f64) -> CallResult<()> {
         self.check_me(function, mask::EVENT | mask::CONT)?;
         if !t.is_finite() {
-            return Err(self.error(&format!("{function}: time = {t}: not finite")));
+            return Err(FmuError::InvalidArgument(format!("{function}: time = {t}: not finite")));
         }
         self.sim.start_time = t;
         self.sim.spine.set_clock(t, 0);
@@ -68,7 +70,10 @@ impl Instance {
         self.check_me(function, mask::EVENT | mask::CONT)?;
         self.check_len(function, "nContinuousStates", x.len(), self.ns)?;
         if let Err(e) = self.sim.spine.set_state(x) {
-            return Err(self.error(&format!("{function}: {}", state_error(e, "state", x))));
+            return Err(FmuError::InvalidArgument(format!(
+                "{function}: {}",
+                state_error(e, "state", x)
+            )));
         }
         self.invalidate();
         Ok(())

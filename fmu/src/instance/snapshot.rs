@@ -4,7 +4,7 @@
 //! the setters and a fresh instance check it).
 
 use super::config::{check_experiment, check_rest_length, state_error};
-use super::{CallResult, Instance, Phase, Sim, Status};
+use super::{CallResult, FmuError, Instance, Phase, Sim};
 use crate::vars::{Kind, MAX_TOTAL_STEPS, ModelId};
 
 /// An opaque FMU state (what `GetFMUState` hands out): the simulator and the phase, so that
@@ -27,8 +27,8 @@ impl Instance {
         self.states.len()
     }
 
-    fn unknown_state(&self, function: &str, handle: StateHandle) -> Status {
-        self.error(&format!(
+    fn unknown_state(&self, function: &str, handle: StateHandle) -> FmuError {
+        FmuError::InvalidArgument(format!(
             "{function}: FMUState {handle:#x} is not a state of this instance (already freed, or from another instance)"
         ))
     }
@@ -86,7 +86,7 @@ impl Instance {
             return Err(self.unknown_state(function, handle));
         };
         if let Err(e) = self.phase_fits_interface(function, s.phase) {
-            return Err(self.error(&e));
+            return Err(FmuError::InvalidArgument(e));
         }
         self.sim.clone_from(&s.sim);
         self.phase = s.phase;
@@ -139,7 +139,7 @@ impl Instance {
     ) -> CallResult<StateHandle> {
         let snap = self
             .decode_state(function, bytes)
-            .map_err(|e| self.error(&format!("{function}: {e}")))?;
+            .map_err(|e| FmuError::InvalidArgument(format!("{function}: {e}")))?;
         // The standard has DeserializeFMUState construct a new state; reusing one of this
         // instance's that the slot already names avoids an allocation. Anything else in the
         // slot (NULL, or an importer's uninitialised pointer) is never dereferenced.

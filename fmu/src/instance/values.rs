@@ -3,7 +3,7 @@
 //! atomic commit of parameter and input changes.
 
 use super::config::check_rest_length;
-use super::{CallResult, Config, Instance, Sim, Status, input_error, mask};
+use super::{CallResult, Config, FmuError, Instance, Sim, input_error, mask};
 use crate::vars::{Causality, Kind, ModelId, Variability, variables};
 
 impl Instance {
@@ -50,7 +50,12 @@ impl Instance {
                     }
                     self.xdot[i]
                 }
-                other => return Err(self.error(&format!("{function}: {} is not a Real variable", other.name()))),
+                other => {
+                    return Err(FmuError::InvalidArgument(format!(
+                        "{function}: {} is not a Real variable",
+                        other.name()
+                    )));
+                }
             };
             if !values[k].is_finite() {
                 return Err(self.not_finite(function, kind, values[k]));
@@ -62,17 +67,12 @@ impl Instance {
     /// A computed value that is not finite (an extreme state or input overflows the cable law):
     /// Discard, as the standard has it for a model that cannot be evaluated at this point (an
     /// importer's solver may retry with a smaller step or roll back with SetFMUState).
-    pub(super) fn not_finite(&self, function: &str, kind: Kind, v: f64) -> Status {
-        self.log(
-            Status::Discard,
-            "logStatusWarning",
-            &format!(
-                "{function}: {} = {v} is not finite at t = {} (the state or inputs are out of the model's range)",
-                kind.name(),
-                self.time()
-            ),
-        );
-        Status::Discard
+    pub(super) fn not_finite(&self, function: &str, kind: Kind, v: f64) -> FmuError {
+        FmuError::Discarded(format!(
+            "{function}: {} = {v} is not finite at t = {} (the state or inputs are out of the model's range)",
+            kind.name(),
+            self.time()
+        ))
     }
 
     /// Get Integer (Int32) values.
@@ -85,7 +85,10 @@ impl Instance {
                 Kind::NoiseSeed => self.sim.cfg.noise_seed,
                 Kind::MaxSteps => self.sim.cfg.max_steps,
                 other => {
-                    return Err(self.error(&format!("{function}: {} is not an Integer variable", other.name())));
+                    return Err(FmuError::InvalidArgument(format!(
+                        "{function}: {} is not an Integer variable",
+                        other.name()
+                    )));
                 }
             };
         }
@@ -99,7 +102,10 @@ impl Instance {
             values[k] = match self.decode(function, vr)? {
                 Kind::Noise => self.sim.cfg.noise,
                 other => {
-                    return Err(self.error(&format!("{function}: {} is not a Boolean variable", other.name())));
+                    return Err(FmuError::InvalidArgument(format!(
+                        "{function}: {} is not a Boolean variable",
+                        other.name()
+                    )));
                 }
             };
         }
@@ -116,14 +122,14 @@ impl Instance {
             _ => 0,
         };
         if allowed == 0 {
-            return Err(self.error(&format!(
+            return Err(FmuError::InvalidArgument(format!(
                 "{function}: {} cannot be set (causality {:?})",
                 kind.name(),
                 table_row.0
             )));
         }
         if self.phase as u32 & allowed == 0 {
-            return Err(self.error(&format!(
+            return Err(FmuError::IllegalCall(format!(
                 "{function}: {} cannot be set in phase {:?}",
                 kind.name(),
                 self.phase
@@ -147,7 +153,7 @@ impl Instance {
             };
             match result {
                 Ok(s) => Some(s),
-                Err(e) => return Err(self.error(&format!("{function}: {e}"))),
+                Err(e) => return Err(FmuError::InvalidArgument(format!("{function}: {e}"))),
             }
         } else {
             None
@@ -155,7 +161,7 @@ impl Instance {
         if running {
             let model = new_sim.as_ref().unwrap_or(&self.sim).spine.model();
             if let Err(e) = model.check_input(&u) {
-                return Err(self.error(&format!("{function}: {}", input_error(e))));
+                return Err(FmuError::InvalidArgument(format!("{function}: {}", input_error(e))));
             }
         }
         if let Some(s) = new_sim {
@@ -175,7 +181,7 @@ impl Instance {
             if let Kind::RestLength(_) = kind {
                 self.check_settable(function, kind)?;
                 check_rest_length(kind, v, self.sim.cfg.variant)
-                    .map_err(|e| self.error(&format!("{function}: {e}")))?;
+                    .map_err(|e| FmuError::InvalidArgument(format!("{function}: {e}")))?;
             } else {
                 inputs_only = false;
                 break;
@@ -197,11 +203,15 @@ impl Instance {
             let kind = self.decode(function, vr)?;
             self.check_settable(function, kind)?;
             if !v.is_finite() {
-                return Err(self.error(&format!("{function}: {} = {v}: not finite", kind.name())));
+                return Err(FmuError::InvalidArgument(format!(
+                    "{function}: {} = {v}: not finite",
+                    kind.name()
+                )));
             }
             match kind {
                 Kind::RestLength(j) => {
-                    check_rest_length(kind, v, cfg.variant).map_err(|e| self.error(&format!("{function}: {e}")))?;
+                    check_rest_length(kind, v, cfg.variant)
+                        .map_err(|e| FmuError::InvalidArgument(format!("{function}: {e}")))?;
                     u[j] = v;
                 }
                 _ => {
@@ -214,7 +224,10 @@ impl Instance {
                         Kind::InternalStep => cfg.internal_step = v,
                         Kind::InitialState(i) => cfg.initial_state[i] = v,
                         other => {
-                            return Err(self.error(&format!("{function}: {} is not a Real variable", other.name())));
+                            return Err(FmuError::InvalidArgument(format!(
+                                "{function}: {} is not a Real variable",
+                                other.name()
+                            )));
                         }
                     }
                 }
@@ -235,7 +248,10 @@ impl Instance {
                 Kind::NoiseSeed => cfg.noise_seed = v,
                 Kind::MaxSteps => cfg.max_steps = v,
                 other => {
-                    return Err(self.error(&format!("{function}: {} is not an Integer variable", other.name())));
+                    return Err(FmuError::InvalidArgument(format!(
+                        "{function}: {} is not an Integer variable",
+                        other.name()
+                    )));
                 }
             }
         }
@@ -252,7 +268,10 @@ impl Instance {
             match kind {
                 Kind::Noise => cfg.noise = v,
                 other => {
-                    return Err(self.error(&format!("{function}: {} is not a Boolean variable", other.name())));
+                    return Err(FmuError::InvalidArgument(format!(
+                        "{function}: {} is not a Boolean variable",
+                        other.name()
+                    )));
                 }
             }
         }
@@ -266,8 +285,13 @@ impl Instance {
         match vrs.first() {
             None => Ok(()),
             Some(&vr) => match Kind::from_vr(self.model, vr, self.ns, self.nc) {
-                Some(k) => Err(self.error(&format!("{function}: {} is not a {type_name} variable", k.name()))),
-                None => Err(self.error(&format!("{function}: unknown value reference {vr}"))),
+                Some(k) => Err(FmuError::InvalidArgument(format!(
+                    "{function}: {} is not a {type_name} variable",
+                    k.name()
+                ))),
+                None => Err(FmuError::InvalidArgument(format!(
+                    "{function}: unknown value reference {vr}"
+                ))),
             },
         }
     }
