@@ -1,7 +1,8 @@
 //! The version-independent FMU instance. No C types here: `fmi2` and `fmi3` translate to and
 //! from it (through `ffi`), and the physics is `ultraspine-core`'s.
 //!
-//! This module owns the [`Instance`] struct, its [`Status`], the FMI state machine ([`Phase`] and
+//! This module owns the [`Instance`] struct, its [`Status`] and typed errors ([`FmuError`],
+//! mapped to a status and logged once, at the C-API edge), the FMI state machine ([`Phase`] and
 //! the allowed-phase [`mask`]s), logging, the simulator data ([`Sim`]) and the lifecycle calls
 //! (instantiate, setup, enter/exit initialization, terminate, reset). Each facet of the FMI
 //! interface is a submodule with its own `impl Instance` block:
@@ -414,12 +415,6 @@ impl Instance {
         let (status, category) = e.status();
         self.log(status, category, &e.to_string());
         status
-    }
-
-    /// Log an error and return its status.
-    pub fn error(&self, msg: &str) -> Status {
-        self.log(Status::Error, "logStatusError", msg);
-        Status::Error
     }
 
     /// Check the phase against `allowed`; an illegal call order logs and returns Error.
