@@ -53,14 +53,19 @@ pub enum ControlError {
     /// The observation's task is not the kind of task the policy was built for.
     #[error("task mismatch: {0}")]
     TaskMismatch(String),
-    /// A configuration value is out of range.
-    #[error("invalid configuration `{field}`: {message}")]
+    /// A configuration value is out of range. `field` is the key as a configuration file
+    /// spells it, prefixed by the controller (`smoothing-mpc.horizon`), and `message` ends with
+    /// the value given (`must be >= 1, got 0`).
+    #[error("{field}: {message}")]
     InvalidConfig {
         /// The field.
-        field: &'static str,
+        field: String,
         /// What is wrong.
         message: String,
     },
+    /// A configuration could not be loaded (file, syntax, key, type, preset or value).
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
     /// No built-in policy of this name.
     #[error("unknown policy `{0}` (built-in: smoothing-mpc, reference-mpc, feedforward, zero-change)")]
     UnknownPolicy(String),

@@ -21,7 +21,9 @@
 //! Units: SI (m, rad, s). Inputs are absolute rest lengths.
 
 mod baselines;
+mod config;
 mod error;
+mod legacy;
 mod mpc;
 mod policy;
 mod qp;
@@ -30,24 +32,52 @@ mod runner;
 mod smoothing_mpc;
 
 pub use baselines::{Feedforward, ZeroChange};
+pub use config::{
+    ConfigError, ConfigSource, ControllerConfig, PRESETS, PolicySpec, ResolvedConfig, acc2017, preset_names, tcst2018,
+};
 pub use error::ControlError;
+pub use legacy::{PublishedFigure, published, published_figures, tcst2018_reference_inputs};
 pub use mpc::AffineModel;
 pub use policy::{Action, Diagnostics, Observation, Policy, SolveStatus};
 pub use qp::{QpProblem, QpStats, SolverOptions};
-pub use reference_mpc::{ReferenceMpc, ReferenceMpcConfig};
+pub use reference_mpc::{ReferenceFormulation, ReferenceMpc, ReferenceMpcConfig};
 pub use runner::{
     ConstraintLimits, Episode, Metrics, RunError, RunOptions, Summary, SummaryError, compute_metrics, run_episode,
     run_episode_with, summarize,
 };
-pub use smoothing_mpc::{SmoothingMpc, SmoothingMpcConfig};
+pub use smoothing_mpc::{SmoothingFormulation, SmoothingMpc, SmoothingMpcConfig};
 
 use ultraspine_core::Task;
 
 /// The built-in policy names.
 pub const POLICY_NAMES: [&str; 4] = ["smoothing-mpc", "reference-mpc", "feedforward", "zero-change"];
 
-/// A built-in policy with its default configuration, for tasks shaped like `task`.
-pub fn policy_by_name(name: &str, task: &Task) -> Result<Box<dyn Policy>, ControlError> {
+/// A built-in policy for tasks shaped like `task`, by its spec `NAME[@PRESET|@FILE]`
+/// ([`PolicySpec`]; no `@`: the default configuration).
+pub fn policy_by_name(spec: &str, task: &Task) -> Result<Box<dyn Policy>, ControlError> {
+    let spec = PolicySpec::parse(spec);
+    if !POLICY_NAMES.contains(&spec.name.as_str()) {
+        return Err(ControlError::UnknownPolicy(spec.name));
+    }
+    let config = spec.resolve(None)?;
+    policy_with_config(&spec.name, config, task)
+}
+
+/// A built-in policy with a resolved configuration (`None`: its defaults; a configuration
+/// of the other controller is refused).
+pub fn policy_with_config(
+    name: &str,
+    config: Option<ResolvedConfig>,
+    task: &Task,
+) -> Result<Box<dyn Policy>, ControlError> {
+    match (name, config) {
+        ("smoothing-mpc", Some(ResolvedConfig::Smoothing(c))) => return Ok(Box::new(SmoothingMpc::new(task, c)?)),
+        ("reference-mpc", Some(ResolvedConfig::Reference(c))) => return Ok(Box::new(ReferenceMpc::new(task, c)?)),
+        (_, None) => {}
+        (other, Some(_)) => {
+            return Err(ConfigError::NotConfigurable(format!("this configuration is not one of `{other}`")).into());
+        }
+    }
     Ok(match name {
         "smoothing-mpc" => Box::new(SmoothingMpc::new(task, SmoothingMpcConfig::default())?),
         "reference-mpc" => Box::new(ReferenceMpc::new(task, ReferenceMpcConfig::default())?),

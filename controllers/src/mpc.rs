@@ -216,19 +216,19 @@ impl MpcCore {
     ) -> Result<Self, ControlError> {
         if horizon == 0 {
             return Err(ControlError::InvalidConfig {
-                field: "horizon",
+                field: "horizon".into(),
                 message: "must be >= 1".into(),
             });
         }
         if !(u_min.is_finite() && u_max.is_finite() && u_min < u_max) {
             return Err(ControlError::InvalidConfig {
-                field: "u_min/u_max",
+                field: "u_min/u_max".into(),
                 message: format!("need finite u_min < u_max, got [{u_min}, {u_max}]"),
             });
         }
         if task.params.variant == ultraspine_core::Variant::Physical && u_min <= 0.0 {
             return Err(ControlError::InvalidConfig {
-                field: "u_min",
+                field: "u_min".into(),
                 message: format!("the physical variant needs rest lengths > 0, got u_min = {u_min}"),
             });
         }
@@ -238,7 +238,7 @@ impl MpcCore {
             Some((d, e)) => {
                 if !(d.is_finite() && e.is_finite() && d + e > 0.0) {
                     return Err(ControlError::InvalidConfig {
-                        field: "nominal_box",
+                        field: "nominal_box".into(),
                         message: format!("need finite retraction + extension > 0, got ({d}, {e})"),
                     });
                 }
@@ -251,7 +251,7 @@ impl MpcCore {
         };
         if let Some(j) = (0..u_lo.len()).find(|&j| u_lo[j] >= u_hi[j]) {
             return Err(ControlError::InvalidConfig {
-                field: "u_min/u_max",
+                field: "u_min/u_max".into(),
                 message: format!("cable {j} has an empty input box [{}, {}]", u_lo[j], u_hi[j]),
             });
         }

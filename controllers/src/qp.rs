@@ -11,8 +11,9 @@ use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, DefaultSolver, I
 use crate::error::ControlError;
 use crate::policy::SolveStatus;
 
-/// Solver options shared by the MPC policies.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Solver options shared by the MPC policies (the `[solver]` table of a configuration file).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SolverOptions {
     /// Interior-point iteration limit. Default 50 (these QPs need 9-25).
     pub max_iter: u32,
@@ -38,22 +39,33 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
-    pub(crate) fn validate(&self) -> Result<(), ControlError> {
+    /// Check every value; errors name the key `PREFIX.solver.FIELD` and the value.
+    pub fn validate(&self, prefix: &str) -> Result<(), ControlError> {
+        self.validate_fields().map_err(|e| match e {
+            ControlError::InvalidConfig { field, message } => ControlError::InvalidConfig {
+                field: format!("{prefix}.{field}"),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    fn validate_fields(&self) -> Result<(), ControlError> {
         if self.max_iter == 0 {
             return Err(ControlError::InvalidConfig {
-                field: "solver.max_iter",
-                message: "must be >= 1".into(),
+                field: "solver.max_iter".into(),
+                message: format!("must be >= 1, got {}", self.max_iter),
             });
         }
         if self.time_limit_s.is_nan() || self.time_limit_s <= 0.0 {
             return Err(ControlError::InvalidConfig {
-                field: "solver.time_limit_s",
+                field: "solver.time_limit_s".into(),
                 message: format!("must be > 0, got {}", self.time_limit_s),
             });
         }
         if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
             return Err(ControlError::InvalidConfig {
-                field: "solver.tolerance",
+                field: "solver.tolerance".into(),
                 message: format!("must be in (0, 1), got {}", self.tolerance),
             });
         }

@@ -39,13 +39,33 @@ use std::time::Instant;
 use ultraspine_core::{HALF_HEIGHT, Task};
 
 use crate::error::ControlError;
+use crate::legacy::tcst2018::Tcst2018Mpc;
 use crate::mpc::{AffineModel, MpcCore};
 use crate::policy::{Action, Diagnostics, Observation, Policy, elapsed};
 use crate::qp::{Assembly, QpProblem, QpSolver, SolverOptions};
 
-/// Settings of [`ReferenceMpc`]; the defaults are the seed's.
-#[derive(Clone, Debug, PartialEq)]
+/// Which optimisation problem the reference MPC solves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferenceFormulation {
+    /// The QP of the module docs on the exact linearisation (the product's). Default.
+    #[default]
+    Exact,
+    /// The original 2018 code as it ran (§6.1 of the original-model spec): the as-coded
+    /// linearisation (scaled columns, the zero-order hold over ε, B's first row added to every
+    /// state), the shadow state, the symmetric 4×4 input matrix, hard z ≥ `min_height`, the
+    /// original inverse statics as reference input (`crate::legacy`). 2D, N = 4 only.
+    Tcst2018,
+}
+
+/// Settings of [`ReferenceMpc`]; the defaults are the seed's. Loads from and saves to TOML /
+/// JSON ([`crate::ControllerConfig`]); presets `paper` (these defaults) and `tcst2018`
+/// ([`crate::tcst2018`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ReferenceMpcConfig {
+    /// The problem solved. Default [`ReferenceFormulation::Exact`].
+    pub formulation: ReferenceFormulation,
     /// Horizon N (control steps). Default 4.
     pub horizon: usize,
     /// Stage state weight, Q = q·I (velocities included). Default 1.
@@ -56,12 +76,15 @@ pub struct ReferenceMpcConfig {
     pub r: f64,
     /// Optional per-state scaling of Q and P (Q = q·diag(w), P = p·diag(w)), one entry per
     /// state. Default `None` (the identity, the seed's choice).
+    #[serde(with = "crate::config::optional")]
     pub state_weights: Option<Vec<f64>>,
     /// Smallest rest length, m. Default 5e-3: the seed's 0 is not allowed by the physical
     /// model (rest lengths must stay > 0).
     pub u_min: f64,
     /// Largest rest length, m. Default 0.3.
     pub u_max: f64,
+    /// Apply `u_max`. Default true; the 2018 code defined 0.3 but never applied it.
+    pub enforce_u_max: bool,
     /// Smallest height of a vertebra's centre above the one below, m. Default h/2 = 0.075.
     pub min_height: f64,
     /// Price of the collision slack per metre of violation (before `cost_scale`). Default 10,
@@ -88,6 +111,7 @@ pub struct ReferenceMpcConfig {
 impl Default for ReferenceMpcConfig {
     fn default() -> Self {
         Self {
+            formulation: ReferenceFormulation::Exact,
             horizon: 4,
             q: 1.0,
             p: 1.0,
@@ -95,6 +119,7 @@ impl Default for ReferenceMpcConfig {
             state_weights: None,
             u_min: 5e-3,
             u_max: 0.3,
+            enforce_u_max: true,
             min_height: HALF_HEIGHT,
             slack_penalty: 10.0,
             cost_scale: 1e4,
@@ -109,7 +134,32 @@ impl Default for ReferenceMpcConfig {
 }
 
 impl ReferenceMpcConfig {
-    fn validate(&self) -> Result<(), ControlError> {
+    /// Check every value; the error names the key (`reference-mpc.horizon`) and the value.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let bad = |field: &str, message: String| ControlError::InvalidConfig {
+            field: format!("reference-mpc.{field}"),
+            message,
+        };
+        if self.horizon == 0 {
+            return Err(bad("horizon", "must be >= 1, got 0".into()));
+        }
+        if !(self.u_min.is_finite() && self.u_max.is_finite() && self.u_min < self.u_max) {
+            return Err(bad(
+                "u_min",
+                format!(
+                    "need finite u_min < u_max, got u_min = {}, u_max = {}",
+                    self.u_min, self.u_max
+                ),
+            ));
+        }
+        self.validate_weights().map_err(|e| match e {
+            ControlError::InvalidConfig { field, message } => bad(&field, message),
+            other => other,
+        })?;
+        self.solver.validate("reference-mpc")
+    }
+
+    fn validate_weights(&self) -> Result<(), ControlError> {
         for (field, v) in [
             ("q", self.q),
             ("p", self.p),
@@ -118,7 +168,7 @@ impl ReferenceMpcConfig {
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ControlError::InvalidConfig {
-                    field,
+                    field: field.into(),
                     message: format!("must be finite and >= 0, got {v}"),
                 });
             }
@@ -126,7 +176,7 @@ impl ReferenceMpcConfig {
         for (field, v) in [("r", self.r), ("cost_scale", self.cost_scale)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ControlError::InvalidConfig {
-                    field,
+                    field: field.into(),
                     message: format!("must be finite and > 0, got {v}"),
                 });
             }
@@ -135,11 +185,11 @@ impl ReferenceMpcConfig {
             && w.iter().any(|v| !(v.is_finite() && *v >= 0.0))
         {
             return Err(ControlError::InvalidConfig {
-                field: "state_weights",
-                message: "every weight must be finite and >= 0".into(),
+                field: "state_weights".into(),
+                message: format!("every weight must be finite and >= 0, got {w:?}"),
             });
         }
-        self.solver.validate()
+        Ok(())
     }
 }
 
@@ -152,13 +202,17 @@ pub struct ReferenceMpc {
     /// The last solution in the sparse layout (for the condensed QP: rebuilt through the
     /// affine model).
     full: Vec<f64>,
+    /// The original 2018 controller (formulation `tcst2018`), which then acts instead.
+    legacy: Option<Box<Tcst2018Mpc>>,
 }
 
 impl ReferenceMpc {
     /// Build the QP once for tasks shaped like `task` (its data is replaced every step).
     pub fn new(task: &Task, config: ReferenceMpcConfig) -> Result<Self, ControlError> {
         config.validate()?;
-        let core = MpcCore::new(task, config.horizon, config.u_min, config.u_max, None)?;
+        // No upper bound: a kilometre of rest length is none for any spine.
+        let u_max = if config.enforce_u_max { config.u_max } else { 1e3 };
+        let core = MpcCore::new(task, config.horizon, config.u_min, u_max, None)?;
         if let Some(w) = &config.state_weights
             && w.len() != core.layout.ns
         {
@@ -173,12 +227,17 @@ impl ReferenceMpc {
         assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
         let qp = QpSolver::new(&asm, &config.solver)?;
         let full = vec![0.0; core.layout.n_core() + core.layout.n];
+        let legacy = match config.formulation {
+            ReferenceFormulation::Exact => None,
+            ReferenceFormulation::Tcst2018 => Some(Box::new(Tcst2018Mpc::new(task, config.clone())?)),
+        };
         Ok(Self {
             config,
             core,
             asm,
             qp,
             full,
+            legacy,
         })
     }
 
@@ -409,12 +468,16 @@ impl Policy for ReferenceMpc {
     fn reset(&mut self, _seed: u64) {
         // Deterministic: the seed is unused. Step 0 of `act` also restarts, from its task.
         self.core.reset();
+        // (The legacy controller restarts at step 0 of `act`: its shadow needs the task.)
     }
 
     fn act(&mut self, obs: &Observation<'_>) -> Result<Action, ControlError> {
         let t0 = Instant::now();
         self.core.check_task(obs.task)?;
         obs.validate()?;
+        if let Some(legacy) = &mut self.legacy {
+            return legacy.act(obs, t0);
+        }
         if obs.step == 0 {
             self.core.restart(obs.task);
         }
@@ -452,6 +515,13 @@ impl ReferenceMpc {
         self.core.check_task(obs.task)?;
         obs.validate()?;
         model.check(self.core.layout.ns, self.core.layout.nu)?;
+        if self.legacy.is_some() {
+            return Err(ControlError::InvalidConfig {
+                field: "reference-mpc.formulation".into(),
+                message: "act_with_model needs formulation \"exact\", got \"tcst2018\" (it builds its own model)"
+                    .into(),
+            });
+        }
         if obs.step == 0 {
             self.core.restart(obs.task);
         }

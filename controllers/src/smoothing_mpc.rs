@@ -66,9 +66,28 @@ use crate::mpc::{AffineModel, MpcCore};
 use crate::policy::{Action, Diagnostics, Observation, Policy, SolveStatus, elapsed};
 use crate::qp::{Assembly, QpProblem, QpSolver, SolverOptions};
 
+/// Which optimisation problem the smoothing MPC solves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SmoothingFormulation {
+    /// The QP of the module docs (the product's formulation). Default.
+    #[default]
+    Quadratic,
+    /// The original code's LP (ACC 2017, §6.2 of the original-model spec, as coded): absolute
+    /// values with power-law weights, constraints C1-C6 with C5's mixed m/rad ∞-norms, hard
+    /// state constraints, no taut-cable bound (see [`crate::acc2017`]). Only the weights,
+    /// limits, box and horizon of this configuration apply.
+    Acc2017Lp,
+}
+
 /// Settings of [`SmoothingMpc`]; the defaults are the seed's (§6.2), for absolute rest lengths.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Loads from and saves to TOML / JSON ([`crate::ControllerConfig`]); presets `paper` (these
+/// defaults) and `acc2017` ([`crate::acc2017`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SmoothingMpcConfig {
+    /// The problem solved. Default [`SmoothingFormulation::Quadratic`].
+    pub formulation: SmoothingFormulation,
     /// Horizon N. Default 10.
     pub horizon: usize,
     /// w1: ‖u_0 − u_{t−1}‖∞ limit, m. Default 0.01.
@@ -102,12 +121,14 @@ pub struct SmoothingMpcConfig {
     /// [r0 − retraction, r0 + extension], r0 its nominal rest length. The seed's box is
     /// retraction ∈ [0, 0.2], i.e. `(0.2, 0.0)`; the physical model's inverse statics needs up to
     /// 2.1 cm of extension at the end of the 3D bend. Default `None`.
+    #[serde(with = "crate::config::optional")]
     pub nominal_box: Option<(f64, f64)>,
     /// `Some(T)`: keep every cable's tension at the measured state at least T newtons over the
     /// horizon (an upper bound on each rest length, see the module docs). Default `Some(20.0)`:
     /// a margin of 1 cm of stretch (k = 2000 N/m), so that the §8 state noise does not slacken
     /// cables the linearisation assumes taut (measured on `bend3d-paper`, top RMS, no noise /
     /// noise seeds 1, 2: T = 1 N 0.25 / 1.32 / 2.18 cm; T = 20 N 0.37 / 0.42 / 0.51 cm).
+    #[serde(with = "crate::config::optional")]
     pub taut_min_tension: Option<f64>,
     /// Price of the state-constraint slacks per m or rad of violation (before `cost_scale`).
     /// Default 1e3. (10 is still an exact penalty and saves 2-3 of the ~17 interior-point
@@ -140,6 +161,7 @@ pub struct SmoothingMpcConfig {
 impl Default for SmoothingMpcConfig {
     fn default() -> Self {
         Self {
+            formulation: SmoothingFormulation::Quadratic,
             horizon: 10,
             input_step_limit: 0.01,
             input_spread_limit: 0.01,
@@ -166,7 +188,52 @@ impl Default for SmoothingMpcConfig {
 }
 
 impl SmoothingMpcConfig {
-    fn validate(&self) -> Result<(), ControlError> {
+    /// Check every value; the error names the key (`smoothing-mpc.horizon`) and the value.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let bad = |field: &str, message: String| ControlError::InvalidConfig {
+            field: format!("smoothing-mpc.{field}"),
+            message,
+        };
+        if self.horizon < 2 {
+            // The smoothing constraints couple u_0 with u_{N−1}: N = 1 has no such pair.
+            return Err(bad("horizon", format!("must be >= 2, got {}", self.horizon)));
+        }
+        if self.sqp_iterations == 0 {
+            return Err(bad(
+                "sqp_iterations",
+                format!("must be >= 1, got {}", self.sqp_iterations),
+            ));
+        }
+        if !(self.u_min.is_finite() && self.u_max.is_finite() && self.u_min < self.u_max) {
+            return Err(bad(
+                "u_min",
+                format!(
+                    "need finite u_min < u_max, got u_min = {}, u_max = {}",
+                    self.u_min, self.u_max
+                ),
+            ));
+        }
+        if let Some((d, e)) = self.nominal_box
+            && !(d.is_finite() && e.is_finite() && d >= 0.0 && e >= 0.0 && d + e > 0.0)
+        {
+            return Err(bad(
+                "nominal_box",
+                format!("need finite retraction, extension >= 0 with a positive sum, got [{d}, {e}]"),
+            ));
+        }
+        if let Some(t) = self.taut_min_tension
+            && !(t.is_finite() && t >= 0.0)
+        {
+            return Err(bad("taut_min_tension", format!("must be finite and >= 0, got {t}")));
+        }
+        self.validate_weights().map_err(|e| match e {
+            ControlError::InvalidConfig { field, message } => bad(&field, message),
+            other => other,
+        })?;
+        self.solver.validate("smoothing-mpc")
+    }
+
+    fn validate_weights(&self) -> Result<(), ControlError> {
         let [w4, w5, w6] = self.state_change_limits;
         for (field, v) in [
             ("input_step_limit", self.input_step_limit),
@@ -180,7 +247,7 @@ impl SmoothingMpcConfig {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ControlError::InvalidConfig {
-                    field,
+                    field: field.into(),
                     message: format!("must be finite and > 0, got {v}"),
                 });
             }
@@ -194,12 +261,12 @@ impl SmoothingMpcConfig {
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ControlError::InvalidConfig {
-                    field,
+                    field: field.into(),
                     message: format!("must be finite and >= 0, got {v}"),
                 });
             }
         }
-        self.solver.validate()
+        Ok(())
     }
 
     /// The state-change limit of vertebra `i` (0-based) of `n`.
