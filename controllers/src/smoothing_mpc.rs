@@ -62,6 +62,7 @@ use std::time::Instant;
 use ultraspine_core::Task;
 
 use crate::error::ControlError;
+use crate::legacy::acc2017::Acc2017Lp;
 use crate::mpc::{AffineModel, MpcCore};
 use crate::policy::{Action, Diagnostics, Observation, Policy, SolveStatus, elapsed};
 use crate::qp::{Assembly, QpProblem, QpSolver, SolverOptions};
@@ -287,6 +288,8 @@ pub struct SmoothingMpc {
     core: MpcCore,
     asm: Assembly,
     qp: QpSolver,
+    /// The original ACC 2017 LP (formulation `acc2017-lp`), which then acts instead.
+    legacy: Option<Box<Acc2017Lp>>,
 }
 
 impl SmoothingMpc {
@@ -298,7 +301,22 @@ impl SmoothingMpc {
         let m = core.linearize(&task.initial_state);
         assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
         let qp = QpSolver::new(&asm, &config.solver)?;
-        Ok(Self { config, core, asm, qp })
+        let legacy = match config.formulation {
+            SmoothingFormulation::Quadratic => None,
+            SmoothingFormulation::Acc2017Lp => Some(Box::new(Acc2017Lp::new(
+                task,
+                config,
+                core.u_lo.clone(),
+                core.u_hi.clone(),
+            )?)),
+        };
+        Ok(Self {
+            config,
+            core,
+            asm,
+            qp,
+            legacy,
+        })
     }
 
     /// The configuration.
@@ -321,9 +339,13 @@ impl SmoothingMpc {
         self.qp.stats()
     }
 
-    /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`).
+    /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`;
+    /// formulation `acc2017-lp`: N − 1 stages, then the epigraph variables).
     pub fn last_solution(&self) -> &[f64] {
-        self.qp.x()
+        match &self.legacy {
+            Some(l) => l.last_solution(),
+            None => self.qp.x(),
+        }
     }
 
     /// The last solve's plan: inputs u_0..u_{N−1} and predicted states x_1..x_N.
@@ -502,6 +524,9 @@ impl Policy for SmoothingMpc {
         let t0 = Instant::now();
         self.core.check_task(obs.task)?;
         obs.validate()?;
+        if let Some(legacy) = &mut self.legacy {
+            return legacy.act(obs, t0);
+        }
         if obs.step == 0 {
             self.core.restart(obs.task);
         }

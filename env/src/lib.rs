@@ -944,6 +944,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBendTask>()?;
     m.add_class::<PyBendTaskBatch>()?;
     m.add_class::<policies::Controller>()?;
+    m.add_function(wrap_pyfunction!(policies::controller_config, m)?)?;
+    m.add_function(wrap_pyfunction!(policies::published_figures, m)?)?;
+    m.add_function(wrap_pyfunction!(policies::controller_presets, m)?)?;
     m.add_function(wrap_pyfunction!(bench::run_episode, m)?)?;
     m.add_function(wrap_pyfunction!(bench::summarize_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(bench::metrics_of_trajectory, m)?)?;

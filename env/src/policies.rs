@@ -7,8 +7,8 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLikeDyn, PyReadonlyAr
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use ultraspine_controllers::{
-    Action, AffineModel, Feedforward, Observation, Policy, ReferenceMpc, ReferenceMpcConfig, SmoothingMpc,
-    SmoothingMpcConfig, ZeroChange,
+    Action, AffineModel, ConfigSource, ControlError, Feedforward, Observation, Policy, PolicySpec, ReferenceMpc,
+    ResolvedConfig, SmoothingMpc, ZeroChange,
 };
 use ultraspine_core::{Linearization, Task};
 use ultraspine_plugin::PluginPolicy;
@@ -98,7 +98,11 @@ impl Any {
 /// A built-in controller (`reference-mpc`, `smoothing-mpc`, `feedforward`, `zero-change`), or
 /// a C-ABI policy plugin (`plugin:PATH.so`, see `plugin/include/ultraspine_policy.h`), for a
 /// task, planning with the same model and control period as the environments:
-/// `Controller(name, task="bend2d", vertebrae=3)`, `reset(seed)`, `act(state, step)` →
+/// `Controller(name, task="bend2d", vertebrae=3, preset=None, config=None)`: `name` may carry
+/// its configuration (`smoothing-mpc@acc2017`, `smoothing-mpc@my_mpc.toml`), `preset` names
+/// one, `config` is a dict of overrides on top (keys as in a configuration file); the
+/// resolved configuration is `.config` (a dict, None for the baselines and plugins). A bad
+/// configuration is a ValueError naming the file, the key and the value. `reset(seed)`, `act(state, step)` →
 /// `(rest_lengths_m, diagnostics)`. `act` releases the GIL. `reference-mpc` also plans on a
 /// model given from outside: `act_with_model(state, step, value, a, b, u=None)`, with the
 /// linearisation point's input from `linearization_input(step)`.
@@ -106,34 +110,94 @@ impl Any {
 pub struct Controller {
     task: Arc<Task>,
     inner: Any,
+    config: Option<ResolvedConfig>,
+}
+
+/// A dict from Python as a JSON value (through the `json` module, so any JSON-able dict).
+fn dict_to_json(py: Python<'_>, dict: &Bound<'_, PyDict>) -> PyResult<serde_json::Value> {
+    let text: String = py.import("json")?.call_method1("dumps", (dict,))?.extract()?;
+    serde_json::from_str(&text).map_err(|e| value_error(format!("config: {e}")))
+}
+
+/// The resolved configuration of `name` (`NAME[@PRESET|@FILE]`), `preset` replacing the
+/// spec's, `config` overrides on top.
+pub fn resolve_config(
+    py: Python<'_>,
+    name: &str,
+    preset: Option<&str>,
+    config: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(String, Option<ResolvedConfig>)> {
+    let mut spec = PolicySpec::parse(name);
+    if !ultraspine_controllers::POLICY_NAMES.contains(&spec.name.as_str()) {
+        return Err(control_to_py(ControlError::UnknownPolicy(spec.name)));
+    }
+    if let Some(p) = preset {
+        spec.source = ConfigSource::Preset(p.to_string());
+    }
+    let overrides = config.map(|d| dict_to_json(py, d)).transpose()?;
+    let resolved = spec
+        .resolve(overrides)
+        .map_err(|e| control_to_py(ControlError::Config(e)))?;
+    Ok((spec.name, resolved))
+}
+
+/// A resolved configuration as a Python dict.
+pub fn config_to_py<'py>(py: Python<'py>, config: &Option<ResolvedConfig>) -> PyResult<Bound<'py, PyAny>> {
+    match config {
+        None => Ok(py.None().into_bound(py)),
+        Some(c) => py.import("json")?.call_method1("loads", (c.to_value().to_string(),)),
+    }
 }
 
 #[pymethods]
 impl Controller {
     #[new]
-    #[pyo3(signature = (name, task = "bend2d", vertebrae = 3))]
-    fn new(name: &str, task: &str, vertebrae: usize) -> PyResult<Self> {
+    #[pyo3(signature = (name, task = "bend2d", vertebrae = 3, preset = None, config = None))]
+    fn new(
+        py: Python<'_>,
+        name: &str,
+        task: &str,
+        vertebrae: usize,
+        preset: Option<&str>,
+        config: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let task = shared_task(task.parse().map_err(to_py)?, vertebrae).map_err(to_py)?;
-        let inner = match name {
-            "reference-mpc" => Any::Reference(Box::new(
-                ReferenceMpc::new(&task, ReferenceMpcConfig::default()).map_err(control_to_py)?,
-            )),
-            "smoothing-mpc" => Any::Smoothing(Box::new(
-                SmoothingMpc::new(&task, SmoothingMpcConfig::default()).map_err(control_to_py)?,
-            )),
-            "feedforward" => Any::Feedforward(Feedforward::new(&task)),
-            "zero-change" => Any::ZeroChange(ZeroChange::new(&task)),
-            plugin if plugin.starts_with("plugin:") => {
+        if name.starts_with("plugin:") && (preset.is_some() || config.is_some()) {
+            return Err(value_error("a plugin policy takes no preset or config"));
+        }
+        let (base, resolved) = if name.starts_with("plugin:") {
+            (name.to_string(), None)
+        } else {
+            resolve_config(py, name, preset, config)?
+        };
+        let inner = match (base.as_str(), resolved.clone()) {
+            ("reference-mpc", Some(ResolvedConfig::Reference(c))) => {
+                Any::Reference(Box::new(ReferenceMpc::new(&task, c).map_err(control_to_py)?))
+            }
+            ("smoothing-mpc", Some(ResolvedConfig::Smoothing(c))) => {
+                Any::Smoothing(Box::new(SmoothingMpc::new(&task, c).map_err(control_to_py)?))
+            }
+            ("feedforward", _) => Any::Feedforward(Feedforward::new(&task)),
+            ("zero-change", _) => Any::ZeroChange(ZeroChange::new(&task)),
+            (plugin, _) if plugin.starts_with("plugin:") => {
                 let path = std::path::Path::new(&plugin["plugin:".len()..]);
                 Any::Plugin(Box::new(PluginPolicy::load(path, &task).map_err(plugin_to_py)?))
             }
-            other => {
-                return Err(control_to_py(ultraspine_controllers::ControlError::UnknownPolicy(
-                    other.to_string(),
-                )));
+            (other, _) => {
+                return Err(control_to_py(ControlError::UnknownPolicy(other.to_string())));
             }
         };
-        Ok(Self { task, inner })
+        Ok(Self {
+            task,
+            inner,
+            config: resolved,
+        })
+    }
+
+    /// The resolved configuration (every field, as a configuration file spells it), or None.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        config_to_py(py, &self.config)
     }
 
     /// The policy's name.
@@ -240,4 +304,48 @@ impl Controller {
             ))),
         }
     }
+}
+
+/// `controller_config(name, preset=None, config=None)`: the resolved configuration of a
+/// built-in policy spec (`smoothing-mpc@acc2017`, `reference-mpc@my.toml`) as a dict, None for
+/// a policy without one. ValueError naming the file, the key and the value for a bad one.
+#[pyfunction]
+#[pyo3(signature = (name, preset = None, config = None))]
+pub fn controller_config<'py>(
+    py: Python<'py>,
+    name: &str,
+    preset: Option<&str>,
+    config: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (_, resolved) = resolve_config(py, name, preset, config)?;
+    config_to_py(py, &resolved)
+}
+
+/// `published_figures()`: the published figures of the original runs (one table, in the
+/// controllers crate), as dicts with `task`, `policy`, `noise`, `metric`, `value` (SI) and
+/// `source`.
+#[pyfunction]
+pub fn published_figures(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    ultraspine_controllers::published_figures()
+        .iter()
+        .map(|f| {
+            let d = PyDict::new(py);
+            d.set_item("task", f.task)?;
+            d.set_item("policy", f.policy)?;
+            d.set_item("noise", f.noise)?;
+            d.set_item("metric", f.metric)?;
+            d.set_item("value", f.value)?;
+            d.set_item("source", f.source)?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// `controller_presets()`: the preset names of every configurable controller.
+#[pyfunction]
+pub fn controller_presets() -> Vec<(&'static str, Vec<&'static str>)> {
+    ultraspine_controllers::PRESETS
+        .iter()
+        .map(|(c, p)| (*c, p.to_vec()))
+        .collect()
 }

@@ -38,14 +38,15 @@ import numpy as np
 
 from . import _core
 from .envs._base import DEFAULTS, core_arguments
-from .policies import CONTROLLERS
+from .policies import CONTROLLERS, builtin_name
 
 #: The task names (product.md §5).
 TASKS: tuple[str, ...] = tuple(_core.TASKS)
 
 #: The kinds of ``--policy`` specification.
 POLICY_FORMS = (
-    "smoothing-mpc, reference-mpc, feedforward, zero-change, sb3:PATH.zip, rllib:PATH, plugin:PATH.so, py:module:attr"
+    "smoothing-mpc, reference-mpc, feedforward, zero-change (an MPC with @PRESET or @FILE.toml|.json: "
+    "smoothing-mpc@acc2017), sb3:PATH.zip, rllib:PATH, plugin:PATH.so, py:module:attr"
 )
 
 #: Keys every result JSON carries (product.md §5).
@@ -86,6 +87,12 @@ def slug(spec: str) -> str:
     (``sb3:env/policies/bend2d/ppo_bend2d.zip`` → ``sb3-ppo_bend2d``)."""
     if spec in CONTROLLERS:
         return spec
+    name = builtin_name(spec)
+    if name is not None:
+        # smoothing-mpc@acc2017, smoothing-mpc@configs/my_mpc.toml → smoothing-mpc@my_mpc
+        source = spec.split("@", 1)[1]
+        stem = Path(source).stem if source.endswith((".toml", ".json")) or "/" in source else source
+        return f"{name}@" + re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
     kind, _, rest = spec.partition(":")
     if kind == "py":
         stem = rest.replace(":", ".")
@@ -105,6 +112,8 @@ class Resolved:
     name: str
     observer: Any = None
     kind: str = "builtin"
+    #: A built-in MPC's resolved configuration (every field), else None.
+    config: dict[str, Any] | None = None
 
 
 def _observer(task: str, vertebrae: int, env_kwargs: dict[str, Any] | None) -> Any:
@@ -162,8 +171,8 @@ def resolve(spec: str, task: str, vertebrae: int = 3) -> Resolved:
     ``FileNotFoundError`` for a missing model or plugin, ``ultraspine.PluginError`` for a
     plugin of another ABI version or other dimensions."""
     check_task(task)
-    if spec in CONTROLLERS:
-        return Resolved(spec, spec, spec)
+    if builtin_name(spec) is not None:
+        return Resolved(spec, spec, spec, config=builtin_config(spec, task, vertebrae))
     kind, sep, rest = spec.partition(":")
     if not sep or not rest:
         raise BenchError(f"unknown policy {spec!r} (one of: {POLICY_FORMS})")
@@ -195,6 +204,16 @@ def resolve(spec: str, task: str, vertebrae: int = 3) -> Resolved:
         observer = _observer(task, vertebrae, getattr(obj, "env_kwargs", None))
         return Resolved(spec, obj, spec, observer, kind="py")
     raise BenchError(f"unknown policy {spec!r} (one of: {POLICY_FORMS})")
+
+
+def builtin_config(spec: str, task: str, vertebrae: int = 3) -> dict[str, Any] | None:
+    """The resolved configuration of a built-in spec (``smoothing-mpc@acc2017``), checked by
+    building the controller for ``task`` once. :class:`BenchError` (the message names the
+    file, the key and the value) for a bad configuration or one that does not fit the task."""
+    try:
+        return _core.Controller(spec, task, vertebrae).config
+    except ValueError as e:
+        raise BenchError(f"{spec}: {e}") from e
 
 
 @dataclass
@@ -270,6 +289,8 @@ class PolicyResult:
     episodes: list[EpisodeResult]
     vertebrae: int = 3
     params: dict[str, float] = field(default_factory=dict)
+    #: A built-in MPC's resolved configuration (resolved from ``spec`` if not given).
+    config: dict[str, Any] | None = None
 
     def summary(self) -> dict[str, Any]:
         eps = sorted(self.episodes, key=lambda e: e.index)
@@ -281,6 +302,13 @@ class PolicyResult:
         s["control_period_s"] = eps[0].control_period_s
         s["vertebrae"] = self.vertebrae
         s["params"] = dict(self.params)
+        if builtin_name(self.spec) is not None:
+            config = self.config
+            if config is None:
+                config = _core.controller_config(self.spec)
+            if config is not None:
+                # The full resolved configuration, so the run can be repeated from the JSON.
+                s["config"] = config
         s["per_episode"] = [e.metrics for e in eps]
         return s
 
@@ -315,7 +343,7 @@ def run_policy(
         results.append(
             run_episode(task, resolved, e, seed, noise, vertebrae=vertebrae, params=params, steps=steps, progress=tick)
         )
-    return PolicyResult(task, spec, seed, noise, results, vertebrae, dict(params or {}))
+    return PolicyResult(task, spec, seed, noise, results, vertebrae, dict(params or {}), resolved.config)
 
 
 def write_result(out: str | Path, result: PolicyResult, command: str | None = None) -> Path:

@@ -20,17 +20,34 @@ from . import _core
 #: The built-in controller names.
 CONTROLLERS = ("reference-mpc", "smoothing-mpc", "feedforward", "zero-change")
 
+#: The configurable controllers and their presets (defined once, in the controllers crate).
+PRESETS: dict[str, tuple[str, ...]] = {c: tuple(p) for c, p in _core.controller_presets()}
+
+
+def builtin_name(spec: str) -> str | None:
+    """The built-in controller of a spec ``NAME[@PRESET|@FILE]`` (None if it is not one)."""
+    name = spec.split("@", 1)[0]
+    return name if name in CONTROLLERS else None
+
 
 class ControllerPolicy:
-    """A built-in Rust controller driving ``env`` (a Bend2D/Bend3D env, wrapped or not)."""
+    """A built-in Rust controller driving ``env`` (a Bend2D/Bend3D env, wrapped or not).
 
-    def __init__(self, name: str, env):
+    ``name`` may carry its configuration (``smoothing-mpc@acc2017``, ``smoothing-mpc@my.toml``);
+    ``preset`` names a preset instead, and ``config`` is a dict of overrides on top (keys as in
+    a configuration file, e.g. ``{"horizon": 8, "solver": {"max_iter": 80}}``). A bad
+    configuration raises ValueError naming the file, the key and the value. The resolved
+    configuration is :attr:`config` (None for the baselines)."""
+
+    def __init__(self, name: str, env, preset: str | None = None, config: dict | None = None):
         base = env.unwrapped
         info = base._task.info()
         vertebrae = info["n_bodies"]
         self._env = base
-        self._controller = _core.Controller(name, info["task"], vertebrae)
-        self.name = name
+        self._controller = _core.Controller(name, info["task"], vertebrae, preset=preset, config=config)
+        self.name = name if preset is None else f"{builtin_name(name) or name}@{preset}"
+        #: The resolved configuration (every field), or None.
+        self.config: dict | None = self._controller.config
         #: Diagnostics of the last action (status, iterations, solve and act times, fallback).
         self.diagnostics: dict = {}
 
@@ -87,4 +104,4 @@ class SB3Policy:
         return self.model.predict(obs, deterministic=True)[0]
 
 
-__all__ = ["ControllerPolicy", "SB3Policy", "CONTROLLERS"]
+__all__ = ["ControllerPolicy", "SB3Policy", "CONTROLLERS", "PRESETS", "builtin_name"]

@@ -20,7 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from .bench import load_results, slug
+from .policies import builtin_name
 
 DPI = 100
 
@@ -197,6 +199,92 @@ def _g(v: float, scale: float = 1.0) -> str:
     return f"{v * scale:.3g}"
 
 
+def config_lines(rows: list[dict[str, Any]]) -> list[str]:
+    """One line per configured MPC: where its configuration comes from and what differs from
+    the defaults (the full configuration is in its JSON)."""
+    lines = []
+    for r in rows:
+        config = r.get("config")
+        name = builtin_name(r["policy"])
+        if not config or name is None:
+            continue
+        at = r["policy"].split("@", 1)[1] if "@" in r["policy"] else None
+        if at is None:
+            source = "the defaults (`paper`)"
+        elif at.endswith((".toml", ".json")) or "/" in at:
+            source = f"from file `{at}`"
+        else:
+            source = f"preset `{at}`"
+        default = _core.controller_config(name)
+        changed = [f"{k} = {config[k]}" for k in sorted(config) if k != "solver" and config[k] != default.get(k)]
+        solver = config.get("solver", {})
+        changed += [f"solver.{k} = {v}" for k, v in sorted(solver.items()) if v != default["solver"].get(k)]
+        what = ", ".join(changed) if changed else "no change from the defaults"
+        lines.append(f"* `{r['policy']}`: {source}; {what} (every field in its JSON).")
+    return lines
+
+
+#: Vertebra-coordinate offsets of the published per-vertebra figures: (2D, 3D) index in a
+#: vertebra's state block.
+_COORD = {"x": (0, 0), "z": (1, 2), "theta": (2, 4), "G": (2, 4)}
+
+
+def reproduced(metric: str, row: dict[str, Any], data: dict[str, np.ndarray] | None, task: str) -> float | None:
+    """The reproduced value of a published figure's metric: a JSON metric, or an error RMS
+    (``rms_ex_m[i]``) or final error (``final_ex_m[i]``) of one coordinate from the
+    trajectories, averaged over the episodes."""
+    base, _, idx = metric.partition("[")
+    i = int(idx.rstrip("]")) if idx else None
+    if base in row:
+        v = row[base]
+        return float(v[i] if i is not None else v)
+    kind, _, coord = base.partition("_e")
+    coord = coord.rsplit("_", 1)[0]
+    if data is None or i is None or coord not in _COORD or kind not in ("rms", "final"):
+        return None
+    dof = _dof(task)
+    col = 2 * dof * i + _COORD[coord][0 if dof == 3 else 1]
+    err = data["states"][:, 1:, col] - data["references"][None, 1 : data["states"].shape[1], col]
+    per = np.sqrt(np.mean(err**2, axis=1)) if kind == "rms" else np.abs(err[:, -1])
+    return float(np.mean(per))
+
+
+def published_lines(task: str, rows: list[dict[str, Any]]) -> list[str]:
+    """The published figures of the original runs (one table, from the controllers crate) next
+    to the reproduced ones, for every run here of the policy that reproduces them."""
+    figures = [f for f in _core.published_figures() if f["task"] == task]
+    lines = []
+    for r in rows:
+        if r.get("status") != "ok":
+            continue
+        mine = [f for f in figures if f["policy"] == r["policy"] and f["noise"] == bool(r["noise"])]
+        if not mine:
+            continue
+        data = _load(r)
+        if not lines:
+            lines += [
+                "",
+                "Published figures of the original runs next to the reproduction (cm or degrees; "
+                "e_x, e_G: RMS of one coordinate's error over the run; with several episodes, their mean):",
+                "",
+                "| policy | noise | figure | published | reproduced | ratio |",
+                "|---|---|---|---|---|---|",
+            ]
+        for f in mine:
+            got = reproduced(f["metric"], r, data, task)
+            angle = f["metric"].split("_")[1].startswith(("eG", "etheta"))
+            scale = 180 / math.pi if angle else 100.0
+            shown = "n/a" if got is None else _g(got, scale)
+            ratio = "" if got is None else f"{got / f['value']:.3f}"
+            lines.append(
+                f"| `{r['policy']}` | {'yes' if r['noise'] else 'no'} | {f['metric']} | {_g(f['value'], scale)} "
+                f"| {shown} | {ratio} |"
+            )
+    if lines:
+        lines += ["", f"Source: {figures[0]['source']}."]
+    return lines
+
+
 def task_section(task: str, rows: list[dict[str, Any]], figures: list[str]) -> str:
     ok = [r for r in rows if r.get("status") == "ok"]
     lines = [f"## {task}", "", TASK_NOTES.get(task, "")]
@@ -228,6 +316,10 @@ def task_section(task: str, rows: list[dict[str, Any]], figures: list[str]) -> s
             f"| {_g(r['mean_act_time_s'], 1e3)} | {_g(r['p95_act_time_s'], 1e3)} | {r['solver_failures']} "
             f"| {r['constraint_violations']} |"
         )
+    configured = config_lines(ok)
+    if configured:
+        lines += ["", "Configurations:", "", *configured]
+    lines += published_lines(task, rows)
     if figures:
         lines += ["", "Figures: " + ", ".join(f"[{Path(f).name}]({f})" for f in figures), ""]
         lines += [f"![{task} X-Z paths]({task}/xz_paths.png)", "", f"![{task} tracking error]({task}/tracking_error.png)"]

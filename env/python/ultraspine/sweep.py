@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
+
 import numpy as np
 
 from .bench import (
@@ -57,6 +58,7 @@ from .bench import (
     write_failure,
     write_result,
 )
+from .policies import builtin_name
 
 #: Keys of a sweep file.
 SWEEP_KEYS = ("tasks", "policies", "episodes", "seed", "noise", "steps", "vertebrae", "params")
@@ -183,6 +185,9 @@ def absolute_policy(spec: str) -> str:
     kind, sep, rest = spec.partition(":")
     if sep and kind in ("sb3", "plugin", "rllib"):
         return f"{kind}:{Path(rest).expanduser().resolve()}"
+    name, at, source = spec.partition("@")
+    if at and builtin_name(spec) and (source.endswith((".toml", ".json")) or "/" in source):
+        return f"{name}@{Path(source).expanduser().resolve()}"
     return spec
 
 
