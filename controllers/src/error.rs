@@ -87,3 +87,17 @@ pub enum ControlError {
     #[error(transparent)]
     Model(#[from] SpineError),
 }
+
+impl ControlError {
+    /// An [`ControlError::InvalidConfig`] whose field is not yet qualified, qualified by the
+    /// controller (`u_min` → `reference-mpc.u_min`); other errors unchanged.
+    pub(crate) fn prefixed(self, controller: &str) -> Self {
+        match self {
+            Self::InvalidConfig { field, message } if !field.contains('.') => Self::InvalidConfig {
+                field: format!("{controller}.{field}"),
+                message,
+            },
+            other => other,
+        }
+    }
+}

@@ -212,7 +212,8 @@ impl ReferenceMpc {
         config.validate()?;
         // No upper bound: a kilometre of rest length is none for any spine.
         let u_max = if config.enforce_u_max { config.u_max } else { 1e3 };
-        let core = MpcCore::new(task, config.horizon, config.u_min, u_max, None)?;
+        let core =
+            MpcCore::new(task, config.horizon, config.u_min, u_max, None).map_err(|e| e.prefixed("reference-mpc"))?;
         if let Some(w) = &config.state_weights
             && w.len() != core.layout.ns
         {

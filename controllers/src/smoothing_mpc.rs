@@ -296,7 +296,8 @@ impl SmoothingMpc {
     /// Build the QP once for tasks shaped like `task` (its data is replaced every step).
     pub fn new(task: &Task, config: SmoothingMpcConfig) -> Result<Self, ControlError> {
         config.validate()?;
-        let core = MpcCore::new(task, config.horizon, config.u_min, config.u_max, config.nominal_box)?;
+        let core = MpcCore::new(task, config.horizon, config.u_min, config.u_max, config.nominal_box)
+            .map_err(|e| e.prefixed("smoothing-mpc"))?;
         let mut asm = Assembly::default();
         let m = core.linearize(&task.initial_state);
         assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);

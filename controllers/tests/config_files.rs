@@ -18,11 +18,13 @@ fn temp(name: &str) -> PathBuf {
 #[test]
 fn every_preset_round_trips_exactly_through_toml_and_json_files() {
     // Awkward f64s too: 0.1 + 0.2, a subnormal, 1/3.
-    let mut odd = SmoothingMpcConfig::default();
-    odd.input_regularization = 0.1 + 0.2;
-    odd.weight_floor = 4.9e-320;
-    odd.taut_min_tension = None;
-    odd.nominal_box = Some((1.0 / 3.0, 0.0));
+    let odd = SmoothingMpcConfig {
+        input_regularization: 0.1 + 0.2,
+        weight_floor: 4.9e-320,
+        taut_min_tension: None,
+        nominal_box: Some((1.0 / 3.0, 0.0)),
+        ..SmoothingMpcConfig::default()
+    };
     for c in [SmoothingMpcConfig::default(), acc2017(), odd] {
         let back = SmoothingMpcConfig::from_toml_str(&c.to_toml_string(), "t").unwrap();
         assert_eq!(back, c);

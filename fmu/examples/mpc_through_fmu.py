@@ -283,11 +283,23 @@ def fmu_path(version: str) -> Path:
     return ROOT / "dist" / version / "UltraSpine2D.fmu"
 
 
-def run_native(steps: int) -> Loop:
+def controller(config: str | None = None):
+    """The reference MPC, with its configuration: None (the defaults), a preset name or a
+    ``.toml`` / ``.json`` file (the grammar of ``controllers/examples/acc2017.toml``). Only the
+    ``exact`` formulation plans on an outside model. ValueError (naming the file, the key and
+    the value) for a bad configuration."""
+    spec = "reference-mpc" if config is None else f"reference-mpc@{config}"
+    ctrl = _core.Controller(spec, TASK)
+    if ctrl.config["formulation"] != "exact":
+        raise ValueError(f"{config}: the FMU loop needs formulation \"exact\", got {ctrl.config['formulation']!r}")
+    return ctrl
+
+
+def run_native(steps: int, config: str | None = None) -> Loop:
     """The native closed loop: `Controller.act` (the core's exact linearisation) on the
     simulator of the same task."""
     sim = _core.Simulator(TASK)
-    ctrl = _core.Controller("reference-mpc", TASK)
+    ctrl = controller(config)
     ctrl.reset(0)
     loop = Loop()
     loop.states.append(sim.state())
@@ -309,7 +321,9 @@ def run_native(steps: int) -> Loop:
     return loop
 
 
-def run_fmu(version: str, steps: int, value: str = "probe", path: Path | None = None) -> Loop:
+def run_fmu(
+    version: str, steps: int, value: str = "probe", path: Path | None = None, config: str | None = None
+) -> Loop:
     """The closed loop through the FMU (see the module docstring). `value`: where x⁺ comes
     from, "probe" (a doStep of the plant between Get/SetFMUState) or "stages" (the oracle's
     integrator stages)."""
@@ -320,7 +334,7 @@ def run_fmu(version: str, steps: int, value: str = "probe", path: Path | None = 
         raise FileNotFoundError(f"{path} is missing: run `make fmu` first")
     task = _core.Simulator(TASK)  # the task's data only: initial state and input, period
     dt = task.control_period
-    ctrl = _core.Controller("reference-mpc", TASK)
+    ctrl = controller(config)
     ctrl.reset(0)
     unzipped = tempfile.mkdtemp(prefix="ultraspine_mpc_fmu_")
     instances = []
@@ -420,7 +434,16 @@ def main(argv=None) -> int:
         help="run both loops this many times, alternating, and time the fastest run of each "
         "(robust to other load on the machine; default 1)",
     )
+    p.add_argument(
+        "--config",
+        default=None,
+        help="the reference MPC's configuration: a preset (paper) or a .toml/.json file (default: the defaults)",
+    )
     args = p.parse_args(argv)
+    try:
+        controller(args.config)  # a bad configuration stops here, before any loop runs
+    except ValueError as e:
+        p.error(str(e))
     total = _core.Simulator(TASK).episode_steps
     steps = total if args.steps is None else args.steps
     if not 1 <= steps <= total:
@@ -431,12 +454,13 @@ def main(argv=None) -> int:
         p.error("--repeat must be >= 1")
     natives, fmus = [], []
     for _ in range(args.repeat):
-        natives.append(run_native(steps))
-        fmus.append(run_fmu(version, steps, args.value, args.fmu))
+        natives.append(run_native(steps, args.config))
+        fmus.append(run_fmu(version, steps, args.value, args.fmu, args.config))
     native = min(natives, key=lambda r: r.per_step()["total"])
     fmu = min(fmus, key=lambda r: r.per_step()["total"])
 
-    print(f"reference-mpc on {TASK}, {steps} control steps of 1 ms; FMU: {args.fmu or fmu_path(version)}")
+    name = "reference-mpc" + (f"@{args.config}" if args.config else "")
+    print(f"{name} on {TASK}, {steps} control steps of 1 ms; FMU: {args.fmu or fmu_path(version)}")
     print(f"{'closed loop':<28} {'RMS cm':>9} {'max cm':>9} {'final cm':>9} {'final |dθ| rad':>15}")
     for name, loop in [("native (Simulator + act)", native), (f"through the FMU ({version})", fmu)]:
         t = tracking(loop.states)

@@ -194,3 +194,21 @@ def test_act_with_model_on_a_3d_controller_checks_its_own_shapes():
     x, value, am, bm = _native_model(_core.Simulator("bend2d"), _core.Controller("reference-mpc", "bend2d"), 0)
     with pytest.raises(ValueError, match=r"state must have shape \(12,\)"):
         c.act_with_model(x, 0, value, am, bm)
+
+
+def test_the_loop_takes_a_configuration_and_refuses_a_bad_one_before_running(tmp_path, capsys):
+    f = tmp_path / "r3.toml"
+    f.write_text("r = 3.0\n")
+    assert example.controller(str(f)).config["r"] == 3.0
+    configured = example.run_native(20, str(f))
+    default = example.run_native(20)
+    assert not np.array_equal(np.asarray(configured.inputs), np.asarray(default.inputs))
+    bad = tmp_path / "bad.toml"
+    bad.write_text("r = -2.0\n")
+    with pytest.raises(SystemExit) as e:
+        example.main(["--config", str(bad)])
+    assert e.value.code == 2
+    assert f"{bad}: reference-mpc.r: must be finite and > 0, got -2" in capsys.readouterr().err
+    # The original 2018 controller (u >= 0) does not fit the physical model of this loop.
+    with pytest.raises(ValueError, match="u_min: the physical variant needs rest lengths > 0, got u_min = 0"):
+        example.controller("tcst2018")
