@@ -16,7 +16,26 @@
 //! * Baselines [`Feedforward`] (the inverse-statics reference input, open loop) and
 //!   [`ZeroChange`] (hold the initial rest lengths).
 //! * [`run_episode`]: the closed-loop runner and the one place [`Metrics`] are computed.
-//! * [`policy_by_name`]: the built-in policies by their product names.
+//! * [`policy_by_name`]: the built-in policies by their product names, with a configuration:
+//!   `smoothing-mpc@acc2017` (a preset) or `smoothing-mpc@my_mpc.toml` (a file).
+//! * Configurations ([`ControllerConfig`], module `config`): [`SmoothingMpcConfig`] and
+//!   [`ReferenceMpcConfig`] load from and save to TOML and JSON (unknown keys refused, every
+//!   value validated, errors naming the file, the key and the value; f64s round-trip exactly).
+//!   A file is the struct's fields, `[solver]` a table, and optionally `preset = "..."` whose
+//!   values it overrides (example: `controllers/examples/acc2017.toml`):
+//!
+//!   ```toml
+//!   preset = "acc2017"
+//!   horizon = 8
+//!   [solver]
+//!   time_limit_s = 2.0
+//!   ```
+//!
+//!   Presets ([`PRESETS`]): `paper` (the defaults), `acc2017` ([`acc2017`], the smoothing MPC of
+//!   the published ACC 2017 runs as coded: an LP, for `bend3d-legacy`) and `tcst2018`
+//!   ([`tcst2018`], the reference MPC of the published 2018 2D run as coded, for
+//!   `bend2d-legacy`; it reproduces that closed loop to 2e-9 m in the inputs).
+//! * [`published_figures`]: the one table of the original runs' published figures.
 //!
 //! Units: SI (m, rad, s). Inputs are absolute rest lengths.
 
