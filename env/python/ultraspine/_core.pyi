@@ -17,6 +17,9 @@ __all__ = [
     "BendTaskBatch",
     "Controller",
     "MlpPolicy",
+    "controller_config",
+    "published_figures",
+    "controller_presets",
     "run_episode",
     "summarize",
     "compute_metrics",
@@ -132,9 +135,18 @@ class BendTaskBatch:
 
 @final
 class Controller:
-    def __new__(cls, name: str, task: str = "bend2d", vertebrae: int = 3) -> Controller: ...
+    def __new__(
+        cls,
+        name: str,
+        task: str = "bend2d",
+        vertebrae: int = 3,
+        preset: str | None = None,
+        config: dict[str, Any] | None = None,
+    ) -> Controller: ...
     @property
     def name(self) -> str: ...
+    @property
+    def config(self) -> dict[str, Any] | None: ...
     def reset(self, seed: int = 0) -> None: ...
     def act(self, state: _ArrayLike, step: int) -> tuple[_F64, dict[str, Any]]: ...
     def linearization_input(self, step: int) -> _F64: ...
@@ -178,6 +190,11 @@ class MlpPolicy:
     def act(self, obs: _ArrayLike) -> _F32: ...
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
 
+def controller_config(
+    name: str, preset: str | None = None, config: dict[str, Any] | None = None
+) -> dict[str, Any] | None: ...
+def controller_presets() -> list[tuple[str, list[str]]]: ...
+def published_figures() -> list[dict[str, Any]]: ...
 def run_episode(
     task: str,
     policy: str | MlpPolicy | Any,
