@@ -8,7 +8,7 @@ PY := $(VENV)/bin/python
 OUT ?= out
 export CARGO_TERM_COLOR ?= never
 
-.PHONY: all demo test test-fast lint test-rust bench venv venv-test fmu clean
+.PHONY: all demo test test-fast lint lint-python test-rust bench venv venv-test fmu clean
 
 all: test
 
@@ -27,10 +27,19 @@ $(VENV)/.installed-test: $(REQUIREMENTS) $(VENV)/.installed
 	$(PY) -m pip install --quiet --disable-pip-version-check $(foreach r,$(REQUIREMENTS),-r $(r))
 	touch $@
 
-lint:
+lint: lint-python
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --all-targets -- -D warnings
 	$(CARGO) clippy -p ultraspine-env --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace --exclude ultraspine-env
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps -p ultraspine-env
+
+# ruff (lint and format) on every Python file; the extension's stubs against the built module.
+PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples
+lint-python: venv-test env-develop
+	$(VENV)/bin/ruff check --config env/pyproject.toml $(PY_SOURCES)
+	$(VENV)/bin/ruff format --check --config env/pyproject.toml $(PY_SOURCES)
+	cd env/python && ../../$(PY) -m mypy.stubtest ultraspine._core
 
 test-rust:
 	$(CARGO) test

@@ -18,8 +18,6 @@ import time
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
-
 import ultraspine  # noqa: F401
 
 TASKS = {"CartPole-v1": "CartPole-v1", "Bend2D-v0": "ultraspine/Bend2D-v0", "Bend3D-v0": "ultraspine/Bend3D-v0"}
@@ -74,13 +72,13 @@ def main() -> None:
     rows = []
     for name, env_id in TASKS.items():
         made = gym.make(env_id)
-        rows.append((name, "gym.make", 1, best(lambda: _single(made, args.seconds), args.repeats)))
+        rows.append((name, "gym.make", 1, best(lambda made=made: _single(made, args.seconds), args.repeats)))
         raw = gym.make(env_id).unwrapped
         raw._bench_limit = gym.spec(env_id).max_episode_steps
-        rows.append((name, "unwrapped", 1, best(lambda: _single(raw, args.seconds), args.repeats)))
+        rows.append((name, "unwrapped", 1, best(lambda raw=raw: _single(raw, args.seconds), args.repeats)))
         for n in (1, 64, 1024):
             venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
-            rows.append((name, "make_vec native", n, best(lambda: _vector(venv, args.seconds), args.repeats)))
+            rows.append((name, "make_vec native", n, best(lambda venv=venv: _vector(venv, args.seconds), args.repeats)))
             venv.close()
     cart = {(mode, n): sps for env, mode, n, sps in rows if env == "CartPole-v1"}
     print(f"load average {os.getloadavg()[0]:.1f}, {os.cpu_count()} CPUs, {platform.processor() or platform.machine()}")

@@ -49,23 +49,37 @@ def main() -> None:
                 mean, p95 = measure(spec, task, inference)
                 if mean < best[inference][0]:
                     best[inference] = (mean, p95)
-        rows.append({
-            "task": task,
-            "rust_mean_act_s": best["rust"][0],
-            "rust_p95_act_s": best["rust"][1],
-            "torch_mean_act_s": best["torch"][0],
-            "torch_p95_act_s": best["torch"][1],
-            "torch_over_rust": best["torch"][0] / best["rust"][0],
-        })
+        rows.append(
+            {
+                "task": task,
+                "rust_mean_act_s": best["rust"][0],
+                "rust_p95_act_s": best["rust"][1],
+                "torch_mean_act_s": best["torch"][0],
+                "torch_p95_act_s": best["torch"][1],
+                "torch_over_rust": best["torch"][0] / best["rust"][0],
+            }
+        )
     print("| task | Rust act (mean / p95) | torch act (mean / p95) | torch / Rust |")
     print("|---|---|---|---|")
     for r in rows:
-        print(f"| {r['task']} | {r['rust_mean_act_s'] * 1e6:.1f} / {r['rust_p95_act_s'] * 1e6:.1f} µs "
-              f"| {r['torch_mean_act_s'] * 1e6:.0f} / {r['torch_p95_act_s'] * 1e6:.0f} µs | {r['torch_over_rust']:.0f}× |")
+        print(
+            f"| {r['task']} | {r['rust_mean_act_s'] * 1e6:.1f} / {r['rust_p95_act_s'] * 1e6:.1f} µs "
+            f"| {r['torch_mean_act_s'] * 1e6:.0f} / {r['torch_p95_act_s'] * 1e6:.0f} µs | {r['torch_over_rust']:.0f}× |"
+        )
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"machine": platform.processor() or platform.machine(), "torch": torch.__version__,
-                               "repeats": args.repeats, "rows": rows}, indent=2) + "\n")
+    out.write_text(
+        json.dumps(
+            {
+                "machine": platform.processor() or platform.machine(),
+                "torch": torch.__version__,
+                "repeats": args.repeats,
+                "rows": rows,
+            },
+            indent=2,
+        )
+        + "\n"
+    )
     print(f"wrote {out}")
 
 

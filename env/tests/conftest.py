@@ -6,10 +6,7 @@ from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-
 import ultraspine  # noqa: E402, F401
 
 IDS = ["ultraspine/Bend2D-v0", "ultraspine/Bend3D-v0"]
@@ -64,8 +61,19 @@ def build_plugin(tmp_path):
     def build(name: str, *defines: str) -> Path:
         out = tmp_path / f"{name}.so"
         subprocess.run(
-            ["cc", "-shared", "-fPIC", "-O2", "-std=c99", "-I", str(PLUGIN_DIR / "include"), *defines,
-             str(PLUGIN_DIR / "examples" / "pd_policy.c"), "-o", str(out)],
+            [
+                "cc",
+                "-shared",
+                "-fPIC",
+                "-O2",
+                "-std=c99",
+                "-I",
+                str(PLUGIN_DIR / "include"),
+                *defines,
+                str(PLUGIN_DIR / "examples" / "pd_policy.c"),
+                "-o",
+                str(out),
+            ],
             check=True,
         )
         return out

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
 import struct
 import subprocess
@@ -17,8 +16,6 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
-
-import ultraspine
 from ultraspine import _core
 from ultraspine.bench import REQUIRED_KEYS, BenchError, resolve, slug
 from ultraspine.cli import main
@@ -27,6 +24,7 @@ from ultraspine.report import figure_size
 
 ROOT = Path(__file__).resolve().parents[2]
 PPO_2D = ROOT / "env" / "policies" / "bend2d" / "ppo_bend2d.zip"
+
 
 def bench(tmp_path: Path, *args: str) -> int:
     return main(["bench", "--out", str(tmp_path), "--no-progress", *args])
@@ -55,8 +53,22 @@ def png_size(path: Path) -> tuple[int, int]:
 
 
 def test_builtin_policies_write_json_trajectories_report_and_figures(tmp_path):
-    assert bench(tmp_path, "--task", "bend2d", "--policy", "feedforward", "--policy", "reference-mpc",
-                 "--policy", "zero-change", "--steps", "80") == 0
+    assert (
+        bench(
+            tmp_path,
+            "--task",
+            "bend2d",
+            "--policy",
+            "feedforward",
+            "--policy",
+            "reference-mpc",
+            "--policy",
+            "zero-change",
+            "--steps",
+            "80",
+        )
+        == 0
+    )
     for spec in ("feedforward", "reference-mpc", "zero-change"):
         r = load(tmp_path, "bend2d", spec)
         check_result(r, "bend2d", spec, 80)
@@ -99,14 +111,34 @@ def test_bench_metrics_equal_the_controllers_runner(tmp_path):
     cargo = shutil.which("cargo")
     if cargo is None:
         pytest.skip("needs cargo to run the Rust runner")
-    assert bench(tmp_path, "--task", "bend3d", "--policy", "feedforward", "--noise", "--seed", "11",
-                 "--steps", "40") == 0
+    assert (
+        bench(tmp_path, "--task", "bend3d", "--policy", "feedforward", "--noise", "--seed", "11", "--steps", "40") == 0
+    )
     assert bench(tmp_path, "--task", "bend2d", "--policy", "reference-mpc", "--steps", "40") == 0
     for task, policy, noise in (("bend3d", "feedforward", ["--noise", "11"]), ("bend2d", "reference-mpc", [])):
         out = subprocess.run(
-            [cargo, "run", "--quiet", "-p", "ultraspine-controllers", "--example", "closed_loop", "--",
-             "--tasks", task, "--policies", policy, "--steps", "40", "--json", *noise],
-            cwd=ROOT, check=True, capture_output=True, text=True,
+            [
+                cargo,
+                "run",
+                "--quiet",
+                "-p",
+                "ultraspine-controllers",
+                "--example",
+                "closed_loop",
+                "--",
+                "--tasks",
+                task,
+                "--policies",
+                policy,
+                "--steps",
+                "40",
+                "--json",
+                *noise,
+            ],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+            text=True,
         ).stdout
         rust = json.loads([line for line in out.splitlines() if line.startswith("{")][0])
         ours = load(tmp_path, task, policy)["per_episode"][0]
@@ -239,8 +271,24 @@ def policies_module(tmp_path, monkeypatch):
 def test_python_policy_runs_through_the_same_loop(tmp_path, policies_module):
     out = tmp_path / "out"
     spec = f"py:{policies_module}:Hold"
-    assert bench(out, "--task", "bend2d", "--policy", spec, "--policy", "zero-change", "--steps", "50",
-                 "--episodes", "2", "--seed", "3") == 0
+    assert (
+        bench(
+            out,
+            "--task",
+            "bend2d",
+            "--policy",
+            spec,
+            "--policy",
+            "zero-change",
+            "--steps",
+            "50",
+            "--episodes",
+            "2",
+            "--seed",
+            "3",
+        )
+        == 0
+    )
     r = load(out, "bend2d", spec)
     check_result(r, "bend2d", spec, 50)
     zero = load(out, "bend2d", "zero-change")
@@ -267,8 +315,19 @@ def test_python_policy_gets_the_seeds_and_noise_of_every_episode(tmp_path, polic
 
 def test_failing_python_policies_are_reported_and_the_others_kept(tmp_path, policies_module, capsys):
     out = tmp_path / "out"
-    code = bench(out, "--task", "bend2d", "--policy", f"py:{policies_module}:Fails",
-                 "--policy", f"py:{policies_module}:ReturnsNan", "--policy", "feedforward", "--steps", "20")
+    code = bench(
+        out,
+        "--task",
+        "bend2d",
+        "--policy",
+        f"py:{policies_module}:Fails",
+        "--policy",
+        f"py:{policies_module}:ReturnsNan",
+        "--policy",
+        "feedforward",
+        "--steps",
+        "20",
+    )
     assert code == 1
     fails = load(out, "bend2d", f"py:{policies_module}:Fails")
     assert fails["status"] == "failed"
@@ -316,8 +375,22 @@ def test_varied_parameters_change_the_plant_and_the_reference_inputs(tmp_path):
     # Feedforward on its own model's reference inputs still tracks the reference.
     m = json.loads(stiff["metrics_json"])
     assert m["top_rms_position_error_m"] < 0.01
-    assert bench(tmp_path, "--task", "bend2d", "--policy", "feedforward", "--steps", "20",
-                 "--param", "stiffness=4000", "--param", "damping=5") == 0
+    assert (
+        bench(
+            tmp_path,
+            "--task",
+            "bend2d",
+            "--policy",
+            "feedforward",
+            "--steps",
+            "20",
+            "--param",
+            "stiffness=4000",
+            "--param",
+            "damping=5",
+        )
+        == 0
+    )
     r = load(tmp_path, "bend2d", "feedforward")
     assert r["params"] == {"stiffness": 4000.0, "damping": 5.0}
     assert "stiffness = 4000" in (tmp_path / "report.md").read_text()
@@ -336,8 +409,19 @@ def test_compute_metrics_of_a_recorded_trajectory_equals_the_run(tmp_path):
 
 def test_ctrl_c_stops_the_run_and_keeps_the_finished_policies(tmp_path, policies_module):
     out = tmp_path / "out"
-    code = bench(out, "--task", "bend2d", "--policy", "feedforward", "--policy", f"py:{policies_module}:Interrupts",
-                 "--policy", "zero-change", "--steps", "20")
+    code = bench(
+        out,
+        "--task",
+        "bend2d",
+        "--policy",
+        "feedforward",
+        "--policy",
+        f"py:{policies_module}:Interrupts",
+        "--policy",
+        "zero-change",
+        "--steps",
+        "20",
+    )
     assert code == 130
     check_result(load(out, "bend2d", "feedforward"), "bend2d", "feedforward", 20)
     assert not (out / "bend2d" / "zero-change.json").exists()

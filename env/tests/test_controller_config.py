@@ -7,7 +7,6 @@ from pathlib import Path
 
 import gymnasium as gym
 import pytest
-
 from ultraspine import _core
 from ultraspine.bench import slug
 from ultraspine.cli import main
@@ -42,11 +41,20 @@ def test_controller_policy_takes_a_preset_and_overrides_and_shows_the_resolved_c
 def test_tcst2018_preset_is_the_original_controller():
     c = _core.Controller("reference-mpc@tcst2018", "bend2d-legacy", 3).config
     assert (c["formulation"], c["q"], c["p"], c["r"], c["u_min"], c["enforce_u_max"], c["min_height"]) == (
-        "tcst2018", 1.0, 1.0, 10.0, 0.0, False, 0.075,
+        "tcst2018",
+        1.0,
+        1.0,
+        10.0,
+        0.0,
+        False,
+        0.075,
     )
     c = _core.controller_config("smoothing-mpc@acc2017")
     assert (c["formulation"], c["horizon"], c["nominal_box"], c["taut_min_tension"]) == (
-        "acc2017-lp", 10, [0.2, 0.0], "none",
+        "acc2017-lp",
+        10,
+        [0.2, 0.0],
+        "none",
     )
 
 
@@ -60,7 +68,10 @@ def test_the_example_file_loads():
     "kwargs, message",
     [
         ({"config": {"horizn": 3}}, "config: unknown key `horizn` for reference-mpc"),
-        ({"config": {"horizon": "ten"}}, 'config: reference-mpc.horizon = "ten": invalid type: string "ten", expected usize'),
+        (
+            {"config": {"horizon": "ten"}},
+            'config: reference-mpc.horizon = "ten": invalid type: string "ten", expected usize',
+        ),
         ({"config": {"r": -1.0}}, "config: reference-mpc.r: must be finite and > 0, got -1"),
         ({"config": {"solver": {"tolerance": 2.0}}}, "reference-mpc.solver.tolerance: must be in (0, 1), got 2"),
         ({"preset": "acc2017"}, "unknown preset `acc2017` for reference-mpc (presets: paper, tcst2018)"),

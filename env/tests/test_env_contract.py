@@ -6,10 +6,9 @@ import pickle
 import gymnasium as gym
 import numpy as np
 import pytest
+import ultraspine
 from conftest import assert_same, rollout
 from gymnasium.utils.env_checker import data_equivalence
-
-import ultraspine
 from ultraspine import Simulator
 
 REWARD_KEYS = ("reward_position", "reward_angle", "reward_action_rate", "reward_termination")

@@ -9,9 +9,9 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
-from stable_baselines3 import A2C, PPO, SAC, TD3
-
+import torch
 import ultraspine  # noqa: F401
+from stable_baselines3 import A2C, PPO, SAC, TD3
 from ultraspine import _core
 from ultraspine.bench import resolve
 from ultraspine.cli import main
@@ -41,7 +41,12 @@ def _observations(env, n=64, seed=0):
     "algo, kwargs, activation, output",
     [
         (PPO, {}, "tanh", "clip"),
-        (PPO, {"policy_kwargs": {"net_arch": [32, 16, 8], "activation_fn": __import__("torch").nn.ReLU}}, "relu", "clip"),
+        (
+            PPO,
+            {"policy_kwargs": {"net_arch": [32, 16, 8], "activation_fn": torch.nn.ReLU}},
+            "relu",
+            "clip",
+        ),
         (A2C, {}, "tanh", "clip"),
         (SAC, {}, "relu", "tanh-unscale"),
         (TD3, {}, "relu", "tanh-unscale"),
@@ -80,8 +85,23 @@ def test_a_network_outside_the_rust_path_falls_back_to_torch_and_says_why(tmp_pa
     # The benchmark records which path ran and why.
     r = resolve(f"sb3:{path}", "bend2d")
     assert r.info["inference"] == "torch" and "action distribution" in r.info["inference_fallback_reason"]
-    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{path}", "--inference", "rust",
-                 "--out", str(tmp_path / "out"), "--no-progress"]) == 2
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                f"sb3:{path}",
+                "--inference",
+                "rust",
+                "--out",
+                str(tmp_path / "out"),
+                "--no-progress",
+            ]
+        )
+        == 2
+    )
     assert "action distribution" in capsys.readouterr().err
 
 
@@ -89,8 +109,25 @@ def test_the_benchmark_json_says_which_inference_path_ran(tmp_path):
     spec = f"sb3:{PPO_2D}"
     for inference in ("rust", "torch"):
         out = tmp_path / inference
-        assert main(["bench", "--task", "bend2d", "--policy", spec, "--steps", "20", "--inference", inference,
-                     "--out", str(out), "--no-progress"]) == 0
+        assert (
+            main(
+                [
+                    "bench",
+                    "--task",
+                    "bend2d",
+                    "--policy",
+                    spec,
+                    "--steps",
+                    "20",
+                    "--inference",
+                    inference,
+                    "--out",
+                    str(out),
+                    "--no-progress",
+                ]
+            )
+            == 0
+        )
         (path,) = (out / "bend2d").glob("*.json")
         r = json.loads(path.read_text())
         assert r["inference"] == inference
@@ -174,8 +211,23 @@ def test_a_zoo_layout_model_is_evaluated_with_its_normaliser_in_the_subfolder(tm
     shipped = json.loads((PPO_2D.parent / "result.json").read_text())["policy"]
     assert evaluate(f"sb3:{model}", "bend2d") == shipped
     out = tmp_path / "bench"
-    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--steps", "5", "--out", str(out),
-                 "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                f"sb3:{model}",
+                "--steps",
+                "5",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     r = json.loads((out / "bend2d" / "sb3-ultraspine-Bend2D-v0.json").read_text())
     assert r["normalizer"] == str(sub / "vecnormalize.pkl")
 
@@ -186,14 +238,31 @@ def test_a_model_whose_normaliser_is_missing_is_refused_and_an_explicit_one_is_t
     model, sub = _zoo_run(tmp_path, with_normalizer=False)
     with pytest.raises(MissingNormalizerError, match="trained with observation normalisation"):
         SB3Policy(model)
-    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--out", str(tmp_path / "o"),
-                 "--no-progress"]) == 2
+    assert (
+        main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--out", str(tmp_path / "o"), "--no-progress"])
+        == 2
+    )
     assert "config.yml: normalize" in capsys.readouterr().err
     stats = PPO_2D.parent / "vecnormalize.pkl"
     explicit = SB3Policy(model, normalizer=stats)
     assert explicit.normalizer_path == stats
-    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}@{stats}", "--steps", "3",
-                 "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                f"sb3:{model}@{stats}",
+                "--steps",
+                "3",
+                "--out",
+                str(tmp_path / "o"),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     with pytest.raises(MissingNormalizerError, match="no normaliser"):
         SB3Policy(model, normalizer=tmp_path / "nothing.pkl")
     # A Zoo run that did not normalise needs none.

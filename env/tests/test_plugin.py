@@ -2,19 +2,17 @@
 compiled here with the system C compiler, drives the environment; incompatible plugins and
 missing files raise the documented exceptions."""
 
-import shutil
-import subprocess
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
-
 import ultraspine
 from ultraspine.policies import ControllerPolicy
 
 ROOT = Path(__file__).resolve().parents[2]
 PLUGIN = ROOT / "plugin"
+
 
 def test_pd_plugin_drives_the_environment(build_plugin):
     path = build_plugin("pd_policy")

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
 from ultraspine import _core
 
 IDS = {"ultraspine/Bend2D-v0": "bend2d", "ultraspine/Bend3D-v0": "bend3d"}
@@ -104,21 +103,78 @@ def test_a_model_records_its_action_mode_and_is_refused_in_another(tmp_path, cap
     from ultraspine.policies import SB3Policy
 
     out = tmp_path / "run"
-    assert main(["train", "--algo", "ppo", "--task", "bend2d", "--timesteps", "256", "--n-envs", "2",
-                 "--action-mode", "residual", "--out", str(out), "--no-progress-bar", "--no-eval"]) == 0
+    assert (
+        main(
+            [
+                "train",
+                "--algo",
+                "ppo",
+                "--task",
+                "bend2d",
+                "--timesteps",
+                "256",
+                "--n-envs",
+                "2",
+                "--action-mode",
+                "residual",
+                "--out",
+                str(out),
+                "--no-progress-bar",
+                "--no-eval",
+            ]
+        )
+        == 0
+    )
     record = json.loads((out / "ppo_bend2d.env.json").read_text())
     assert record == {"task": "bend2d", "env_kwargs": {"action_mode": "residual"}}
     model = out / "ppo_bend2d.zip"
     assert SB3Policy(model, action_mode="residual").env_kwargs == {"action_mode": "residual"}
-    with pytest.raises(ValueError, match="trained with action_mode='residual'; it cannot act in action_mode='normalized'"):
+    with pytest.raises(
+        ValueError, match="trained with action_mode='residual'; it cannot act in action_mode='normalized'"
+    ):
         SB3Policy(model, action_mode="normalized")
     bench = tmp_path / "bench"
-    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--steps", "3", "--out", str(bench),
-                 "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                f"sb3:{model}",
+                "--steps",
+                "3",
+                "--out",
+                str(bench),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     r = json.loads((bench / "bend2d" / "sb3-ppo_bend2d.json").read_text())
     assert r["env_kwargs"] == {"action_mode": "residual"}
-    assert main(["train", "--algo", "ppo", "--task", "bend2d", "--timesteps", "256", "--n-envs", "2",
-                 "--resume", str(model), "--out", str(tmp_path / "again"), "--no-progress-bar", "--no-eval"]) == 2
+    assert (
+        main(
+            [
+                "train",
+                "--algo",
+                "ppo",
+                "--task",
+                "bend2d",
+                "--timesteps",
+                "256",
+                "--n-envs",
+                "2",
+                "--resume",
+                str(model),
+                "--out",
+                str(tmp_path / "again"),
+                "--no-progress-bar",
+                "--no-eval",
+            ]
+        )
+        == 2
+    )
     assert "trained with action_mode='residual'" in capsys.readouterr().err
 
 

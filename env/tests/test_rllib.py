@@ -11,7 +11,6 @@ import sys
 import gymnasium as gym
 import numpy as np
 import pytest
-
 from conftest import optional  # noqa: E402
 
 pytestmark = pytest.mark.slow
@@ -40,8 +39,25 @@ def local_ray():
 
 def _train(out, task, timesteps, n_envs):
     return main(
-        ["train", "--backend", "rllib", "--task", task, "--timesteps", str(timesteps), "--env-runners", "2",
-         "--n-envs", str(n_envs), "--seed", "0", "--out", str(out), "--no-progress-bar", "--no-eval"]
+        [
+            "train",
+            "--backend",
+            "rllib",
+            "--task",
+            task,
+            "--timesteps",
+            str(timesteps),
+            "--env-runners",
+            "2",
+            "--n-envs",
+            str(n_envs),
+            "--seed",
+            "0",
+            "--out",
+            str(out),
+            "--no-progress-bar",
+            "--no-eval",
+        ]
     )
 
 
@@ -122,7 +138,9 @@ def test_policy_acts_as_rllibs_own_inference_path(trained):
 
     env = gym.make("ultraspine/Bend2D-v0")
     obs, _ = env.reset(seed=0)
-    episode = SingleAgentEpisode(observations=[obs], observation_space=env.observation_space, action_space=env.action_space)
+    episode = SingleAgentEpisode(
+        observations=[obs], observation_space=env.observation_space, action_space=env.action_space
+    )
     for _ in range(60):
         shared: dict = {}
         batch = env_to_module(rl_module=module, batch={}, episodes=[episode], explore=False, shared_data=shared)
@@ -145,11 +163,15 @@ def test_policy_head_initialised_on_learner_and_env_runners(local_ray):
 
     algo = build_config("bend2d", env_runners=1, envs_per_runner=1, train_batch_size=64).build_algo()
     try:
+
         def head(module):
             pi = module.pi
             return pi.log_std.detach().numpy().copy(), float(pi.net.mlp[-1].weight.detach().abs().max())
 
-        learner = [r.get() for r in algo.learner_group.foreach_learner(lambda l: head(l.module["default_policy"]))][0]
+        learner = [
+            r.get()
+            for r in algo.learner_group.foreach_learner(lambda learner_: head(learner_.module["default_policy"]))
+        ][0]
         (runner,) = algo.env_runner_group.foreach_env_runner(lambda er: head(er.module), local_env_runner=False)
         for log_std, weight in (learner, runner):
             np.testing.assert_array_equal(log_std, np.full(4, RLLIB_PPO_DEFAULTS["log_std_init"], np.float32))
@@ -186,7 +208,10 @@ def test_clear_error_without_ray(monkeypatch, trained, capsys, tmp_path):
         require_ray()
     with pytest.raises(RayUnavailableError, match=r"pip install ultraspine\[ray\]"):
         RLlibPolicy(trained)
-    assert main(["train", "--backend", "rllib", "--timesteps", "100", "--out", str(tmp_path / "x"), "--no-progress-bar"]) == 2
+    assert (
+        main(["train", "--backend", "rllib", "--timesteps", "100", "--out", str(tmp_path / "x"), "--no-progress-bar"])
+        == 2
+    )
     assert "pip install ultraspine[ray]" in capsys.readouterr().err
 
 
@@ -195,9 +220,24 @@ def test_clear_error_for_unreachable_cluster(tmp_path):
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     proc = subprocess.run(
-        [sys.executable, "-m", "ultraspine.cli", "train", "--backend", "rllib", "--ray-address", f"127.0.0.1:{port}",
-         "--timesteps", "100", "--out", str(tmp_path / "x"), "--no-progress-bar"],
-        capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "ultraspine.cli",
+            "train",
+            "--backend",
+            "rllib",
+            "--ray-address",
+            f"127.0.0.1:{port}",
+            "--timesteps",
+            "100",
+            "--out",
+            str(tmp_path / "x"),
+            "--no-progress-bar",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 2
     assert f"cannot reach the Ray cluster at 127.0.0.1:{port}" in proc.stderr
@@ -211,8 +251,15 @@ def _step_all(env, actions):
     out = []
     for a in actions:
         obs, r, term, trunc, info = env.step(a)
-        out.append((obs.tobytes(), np.asarray(r).tobytes(), np.asarray(term).tobytes(), np.asarray(trunc).tobytes(),
-                    np.asarray(info["top_position_error"]).tobytes()))
+        out.append(
+            (
+                obs.tobytes(),
+                np.asarray(r).tobytes(),
+                np.asarray(term).tobytes(),
+                np.asarray(trunc).tobytes(),
+                np.asarray(info["top_position_error"]).tobytes(),
+            )
+        )
     return out
 
 
@@ -309,8 +356,25 @@ def test_checkpoint_is_benchmarked(trained, tmp_path):
     from ultraspine.bench import REQUIRED_KEYS, slug
 
     spec = f"rllib:{trained}"
-    assert main(["bench", "--task", "bend2d", "--policy", spec, "--policy", "feedforward", "--steps", "100",
-                 "--out", str(tmp_path), "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                spec,
+                "--policy",
+                "feedforward",
+                "--steps",
+                "100",
+                "--out",
+                str(tmp_path),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     r = json.loads((tmp_path / "bend2d" / f"{slug(spec)}.json").read_text())
     assert r["status"] == "ok" and r["policy"] == spec and r["steps"] == 100
     assert r["inference"] == "rust"

@@ -10,12 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
+from test_learned import FLOAT32_ROUNDING
 from ultraspine.cli import RESULT_BASELINES, TABLE_MARKERS, policy_table, shipped_result, shipped_results
 from ultraspine.learned import exported_path, file_sha256, load_export
 from ultraspine.policies import SB3Policy
-
-from test_learned import FLOAT32_ROUNDING
 
 POLICIES = Path(__file__).resolve().parents[1] / "policies"
 TASKS = ["bend2d", "bend3d"]
@@ -84,7 +82,10 @@ def _child_run(task: str, inference: str, mkl_cbwr: str | None) -> dict:
         env["MKL_CBWR"] = mkl_cbwr
     out = subprocess.run(
         [sys.executable, "-c", _CHILD, str(model(task)), task, inference],
-        capture_output=True, text=True, env=env, check=True,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
     ).stdout
     return json.loads(out.strip().splitlines()[-1])
 

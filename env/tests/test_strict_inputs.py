@@ -8,7 +8,6 @@ import json
 import gymnasium as gym
 import numpy as np
 import pytest
-
 import ultraspine
 from ultraspine import _core
 from ultraspine.cli import main
@@ -88,8 +87,21 @@ def test_the_largest_documented_vertebra_count_is_feasible_and_the_next_is_not()
 
 
 def _bench(tmp_path, *args):
-    return main(["bench", "--task", "bend2d", "--policy", "zero-change", "--steps", "2", "--no-progress",
-                 "--out", str(tmp_path / "out"), *args])
+    return main(
+        [
+            "bench",
+            "--task",
+            "bend2d",
+            "--policy",
+            "zero-change",
+            "--steps",
+            "2",
+            "--no-progress",
+            "--out",
+            str(tmp_path / "out"),
+            *args,
+        ]
+    )
 
 
 @pytest.mark.parametrize(
@@ -118,13 +130,30 @@ def test_bench_refuses_an_output_path_under_a_file_before_running(tmp_path, caps
     f = tmp_path / "file"
     f.write_text("x")
     for out in (f, f / "sub"):
-        assert main(["bench", "--task", "bend2d", "--policy", "zero-change", "--steps", "2", "--no-progress",
-                     "--out", str(out)]) == 2
+        assert (
+            main(
+                [
+                    "bench",
+                    "--task",
+                    "bend2d",
+                    "--policy",
+                    "zero-change",
+                    "--steps",
+                    "2",
+                    "--no-progress",
+                    "--out",
+                    str(out),
+                ]
+            )
+            == 2
+        )
         assert f"{f} is a file, not a directory" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("action, got", [(None, "None"), (np.zeros((1, 4)), r"\(1, 4\)"), (np.zeros(3), r"\(3,\)"),
-                                         ("abc", "array of numbers")])
+@pytest.mark.parametrize(
+    "action, got",
+    [(None, "None"), (np.zeros((1, 4)), r"\(1, 4\)"), (np.zeros(3), r"\(3,\)"), ("abc", "array of numbers")],
+)
 def test_a_single_env_refuses_actions_of_another_shape_unchanged(action, got):
     env = gym.make("ultraspine/Bend2D-v0")
     env.reset(seed=0)
@@ -156,11 +185,13 @@ def test_the_native_vector_env_refuses_bad_action_batches_before_any_autoreset()
     for bad, got in [(np.zeros(32), r"\(32,\)"), (np.zeros((4, 4)), r"\(4, 4\)"), (None, "None")]:
         with pytest.raises(ValueError, match=rf"actions must have shape \(8, 4\) \(num_envs, action dim\), got {got}"):
             env.step(bad)
+
     # At an autoreset step a refused batch resets nothing: env 0 is due for its autoreset,
     # env 1 is live and gets a NaN; afterwards the env behaves as its twin that never saw it.
     def make():
-        v = gym.make_vec("ultraspine/Bend2D-v0", num_envs=2, vectorization_mode="vector_entry_point",
-                         max_episode_steps=2, noise=True)
+        v = gym.make_vec(
+            "ultraspine/Bend2D-v0", num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=2, noise=True
+        )
         v.reset(seed=0)
         v.step(np.zeros((2, 4), np.float32))
         v.reset(options={"reset_mask": np.array([False, True])})

@@ -11,7 +11,6 @@ import textwrap
 from pathlib import Path
 
 import pytest
-
 from conftest import optional  # noqa: E402
 
 pytestmark = pytest.mark.slow
@@ -107,8 +106,10 @@ def test_sweep_files_are_validated(tmp_path):
         Sweep.from_toml(p)
     with pytest.raises(FileNotFoundError, match="no sweep file"):
         Sweep.from_toml(tmp_path / "missing.toml")
-    p.write_text('tasks = ["bend2d", "bend3d"]\npolicies = ["feedforward"]\nepisodes = 2\nnoise = [false, true]\n'
-                 'vertebrae = [3, 4]\n[[params]]\n[[params]]\nstiffness = 3000.0\n')
+    p.write_text(
+        'tasks = ["bend2d", "bend3d"]\npolicies = ["feedforward"]\nepisodes = 2\nnoise = [false, true]\n'
+        "vertebrae = [3, 4]\n[[params]]\n[[params]]\nstiffness = 3000.0\n"
+    )
     s = Sweep.from_toml(p)
     # 2D runs only at its own size: (2 noise × 2 params) × (bend2d + bend3d n=3) + (2 × 2) × bend3d n=4.
     assert len(s.variants()) == 8 and len(s.keys()) == 2 * (4 * 2 + 4)
@@ -117,14 +118,27 @@ def test_sweep_files_are_validated(tmp_path):
 def test_ray_errors_are_clear(tmp_path, capsys, monkeypatch):
     if ray.is_initialized():
         pytest.skip("needs no Ray instance in this process")
-    code = main(["bench", "--task", "bend2d", "--policy", "feedforward", "--ray", "127.0.0.1:1",
-                 "--out", str(tmp_path), "--no-progress"])
+    code = main(
+        [
+            "bench",
+            "--task",
+            "bend2d",
+            "--policy",
+            "feedforward",
+            "--ray",
+            "127.0.0.1:1",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ]
+    )
     assert code == 2
     assert "cannot reach the Ray cluster at 127.0.0.1:1" in capsys.readouterr().err
     # Without Ray installed (hidden from the import system), the message says how to get it.
     monkeypatch.setitem(sys.modules, "ray", None)
-    code = main(["bench", "--task", "bend2d", "--policy", "feedforward", "--ray", "--out", str(tmp_path),
-                 "--no-progress"])
+    code = main(
+        ["bench", "--task", "bend2d", "--policy", "feedforward", "--ray", "--out", str(tmp_path), "--no-progress"]
+    )
     assert code == 2
     assert "pip install ultraspine[ray]" in capsys.readouterr().err
     assert main(["bench", "--sweep", str(tmp_path / "x.toml"), "--task", "bend2d", "--out", str(tmp_path)]) == 2
@@ -143,8 +157,28 @@ def test_ray_sweep_gives_the_same_json_as_without_ray(tmp_path, ray_instance):
     assert len(a["noise/bend2d/feedforward.json"]["per_episode"]) == 3
     assert [e["seed"] for e in a["noise/bend2d/feedforward.json"]["per_episode"]] == [5, 6, 7]
     # The same as a single-machine `ultraspine bench` of those episodes.
-    assert main(["bench", "--task", "bend2d", "--policy", "feedforward", "--episodes", "3", "--seed", "5",
-                 "--noise", "--steps", "40", "--out", str(plain), "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                "feedforward",
+                "--episodes",
+                "3",
+                "--seed",
+                "5",
+                "--noise",
+                "--steps",
+                "40",
+                "--out",
+                str(plain),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     assert results(plain)["bend2d/feedforward.json"] == b["noise/bend2d/feedforward.json"]
     top = (on_ray / "report.md").read_text()
     assert "[noise/report.md](noise/report.md)" in top
@@ -155,8 +189,25 @@ def test_a_killed_worker_is_retried_and_the_sweep_finishes(tmp_path, ray_instanc
     marker = ray_instance
     marker.unlink(missing_ok=True)
     out = tmp_path / "out"
-    code = main(["bench", "--task", "bend2d", "--policy", "py:sweep_test_policies:CrashOnce", "--policy",
-                 "zero-change", "--episodes", "2", "--steps", "20", "--ray", "--out", str(out), "--no-progress"])
+    code = main(
+        [
+            "bench",
+            "--task",
+            "bend2d",
+            "--policy",
+            "py:sweep_test_policies:CrashOnce",
+            "--policy",
+            "zero-change",
+            "--episodes",
+            "2",
+            "--steps",
+            "20",
+            "--ray",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
     assert code == 0
     assert marker.read_text() == "crashed"  # a worker really died
     r = json.loads((out / "bend2d" / "py-sweep_test_policies.CrashOnce.json").read_text())

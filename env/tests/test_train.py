@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 from stable_baselines3 import PPO
-
 from ultraspine.cli import main
 
 pytestmark = pytest.mark.slow
@@ -14,8 +13,23 @@ pytestmark = pytest.mark.slow
 def test_ultraspine_train_ppo_short_run(tmp_path):
     out = tmp_path / "run"
     rc = main(
-        ["train", "--algo", "ppo", "--task", "bend2d", "--timesteps", "2048", "--n-envs", "4",
-         "--seed", "1", "--out", str(out), "--no-progress-bar", "--no-eval"]
+        [
+            "train",
+            "--algo",
+            "ppo",
+            "--task",
+            "bend2d",
+            "--timesteps",
+            "2048",
+            "--n-envs",
+            "4",
+            "--seed",
+            "1",
+            "--out",
+            str(out),
+            "--no-progress-bar",
+            "--no-eval",
+        ]
     )
     assert rc == 0
     result = json.loads((out / "result.json").read_text())
@@ -28,14 +42,53 @@ def test_ultraspine_train_ppo_short_run(tmp_path):
     assert (out / "vecnormalize.pkl").exists()
     # resume from it for a few more steps
     again = tmp_path / "again"
-    assert main(["train", "--algo", "ppo", "--task", "bend2d", "--timesteps", "512", "--n-envs", "4",
-                 "--out", str(again), "--resume", str(out / "ppo_bend2d.zip"), "--learning-rate", "1e-4",
-                 "--no-progress-bar", "--no-eval"]) == 0
+    assert (
+        main(
+            [
+                "train",
+                "--algo",
+                "ppo",
+                "--task",
+                "bend2d",
+                "--timesteps",
+                "512",
+                "--n-envs",
+                "4",
+                "--out",
+                str(again),
+                "--resume",
+                str(out / "ppo_bend2d.zip"),
+                "--learning-rate",
+                "1e-4",
+                "--no-progress-bar",
+                "--no-eval",
+            ]
+        )
+        == 0
+    )
     assert PPO.load(again / "ppo_bend2d.zip", device="cpu").num_timesteps > 2048
 
 
 def test_ultraspine_train_sac_tiny_run(tmp_path):
     out = tmp_path / "sac"
-    assert main(["train", "--algo", "sac", "--task", "bend2d", "--timesteps", "300", "--seed", "0",
-                 "--out", str(out), "--no-progress-bar", "--no-eval"]) == 0
+    assert (
+        main(
+            [
+                "train",
+                "--algo",
+                "sac",
+                "--task",
+                "bend2d",
+                "--timesteps",
+                "300",
+                "--seed",
+                "0",
+                "--out",
+                str(out),
+                "--no-progress-bar",
+                "--no-eval",
+            ]
+        )
+        == 0
+    )
     assert (out / "sac_bend2d.zip").exists()

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import DummyVecEnv
-
 from ultraspine.envs import BendVectorEnv
 from ultraspine.sb3 import SB3VecEnv
 

@@ -9,7 +9,7 @@ def test_record_episode_statistics_and_time_limit(env_id):
     env = RecordEpisodeStatistics(TimeLimit(gym.make(env_id, max_episode_steps=-1), 30))
     env.reset(seed=0)
     total = 0.0
-    for t in range(30):
+    for _ in range(30):
         _, r, term, trunc, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
         total += r
     assert trunc and not term

@@ -3,12 +3,12 @@ hyperparameter file, and its output (model, normaliser in <run>/<env>/) is bench
 its normaliser."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-
 from conftest import optional
 from ultraspine.cli import main, zoo_hyperparams
 from ultraspine.policies import SB3Policy
@@ -26,10 +26,33 @@ def test_rl_zoo_trains_with_the_file_and_its_run_is_benchmarked_with_its_normali
     optional("rl_zoo3", reason="rl_zoo3 is installed by requirements/train.txt")
     logs = tmp_path / "logs"
     subprocess.run(
-        [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "ultraspine/Bend2D-v0",
-         "--gym-packages", "ultraspine", "--conf-file", str(HYPERPARAMS), "-n", "4096", "-f", str(logs),
-         "--seed", "0", "--eval-freq", "-1", "--verbose", "0"],
-        check=True, capture_output=True, text=True, env={"OMP_NUM_THREADS": "1", **__import__("os").environ},
+        [
+            sys.executable,
+            "-m",
+            "rl_zoo3.train",
+            "--algo",
+            "ppo",
+            "--env",
+            "ultraspine/Bend2D-v0",
+            "--gym-packages",
+            "ultraspine",
+            "--conf-file",
+            str(HYPERPARAMS),
+            "-n",
+            "4096",
+            "-f",
+            str(logs),
+            "--seed",
+            "0",
+            "--eval-freq",
+            "-1",
+            "--verbose",
+            "0",
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+        env={"OMP_NUM_THREADS": "1", **os.environ},
     )
     run = logs / "ppo" / "ultraspine-Bend2D-v0_1"
     model = run / "ultraspine-Bend2D-v0.zip"
@@ -38,11 +61,41 @@ def test_rl_zoo_trains_with_the_file_and_its_run_is_benchmarked_with_its_normali
     policy = SB3Policy(model)
     assert policy.normalizer_path == stats and policy.inference == "rust"
     out = tmp_path / "bench"
-    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--steps", "50", "--out", str(out),
-                 "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                f"sb3:{model}",
+                "--steps",
+                "50",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     r = json.loads((out / "bend2d" / "sb3-ultraspine-Bend2D-v0.json").read_text())
     assert r["normalizer"] == str(stats) and r["inference"] == "rust"
     # Without its statistics the run is refused: Zoo's config.yml says it normalised.
     stats.unlink()
-    assert main(["bench", "--task", "bend2d", "--policy", f"sb3:{model}", "--steps", "5", "--out", str(out),
-                 "--no-progress"]) == 2
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                f"sb3:{model}",
+                "--steps",
+                "5",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
+        == 2
+    )

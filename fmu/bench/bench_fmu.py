@@ -17,7 +17,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests" / "python"))
 
-from fmu_helpers import CASES, H, ROOT, Slave  # noqa: E402
+from fmu_helpers import CASES, ROOT, H, Slave  # noqa: E402
 
 
 def rate(fn, seconds):
@@ -85,18 +85,24 @@ def main():
         b = bench_fmu(version, model, args.seconds)
         n = nat[model]
         rows.append((version, model, b, n))
-    print("| FMU | fmpy set+doStep+get, steps/s | µs/step | core direct, steps/s | µs/step "
-          "| FMU instance in process, µs/step | fmpy overhead, µs/step | reset+init /s | getFMUState /s | setFMUState /s |")
+    print(
+        "| FMU | fmpy set+doStep+get, steps/s | µs/step | core direct, steps/s | µs/step "
+        "| FMU instance in process, µs/step | fmpy overhead, µs/step | reset+init /s | getFMUState /s | setFMUState /s |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|")
     for version, model, b, n in rows:
         us = 1e6 / b["fmpy_steps_per_s"]
         core_us = 1e6 / n["core_steps_per_s"]
         inproc_us = 1e6 / n["instance_steps_per_s"]
-        print(f"| {version}/{model} | {b['fmpy_steps_per_s']:,.0f} | {us:.1f} | {n['core_steps_per_s']:,.0f} | "
-              f"{core_us:.2f} | {inproc_us:.2f} | {us - core_us:.1f} | {b['reset_per_s']:,.0f} | "
-              f"{b['get_state_per_s']:,.0f} | {b['set_state_per_s']:,.0f} |")
-    print("\nOne internal step per communication step (2D h = 1e-3 s, 3D h = 1e-4 s, RK4); "
-          "outputs = all states, tensions and cable lengths; inputs = all rest lengths.")
+        print(
+            f"| {version}/{model} | {b['fmpy_steps_per_s']:,.0f} | {us:.1f} | {n['core_steps_per_s']:,.0f} | "
+            f"{core_us:.2f} | {inproc_us:.2f} | {us - core_us:.1f} | {b['reset_per_s']:,.0f} | "
+            f"{b['get_state_per_s']:,.0f} | {b['set_state_per_s']:,.0f} |"
+        )
+    print(
+        "\nOne internal step per communication step (2D h = 1e-3 s, 3D h = 1e-4 s, RK4); "
+        "outputs = all states, tensions and cable lengths; inputs = all rest lengths."
+    )
 
 
 if __name__ == "__main__":

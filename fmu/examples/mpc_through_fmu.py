@@ -50,7 +50,6 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
-
 from ultraspine import _core
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -291,7 +290,7 @@ def controller(config: str | None = None):
     spec = "reference-mpc" if config is None else f"reference-mpc@{config}"
     ctrl = _core.Controller(spec, TASK)
     if ctrl.config["formulation"] != "exact":
-        raise ValueError(f"{config}: the FMU loop needs formulation \"exact\", got {ctrl.config['formulation']!r}")
+        raise ValueError(f'{config}: the FMU loop needs formulation "exact", got {ctrl.config["formulation"]!r}')
     return ctrl
 
 
@@ -480,7 +479,14 @@ def main(argv=None) -> int:
     print(f"QP statuses not solved: {len(bad)}")
     print("time per control step, µs (mean" + (f", fastest of {args.repeat} runs" if args.repeat > 1 else "") + "):")
     n, f = native.per_step(), fmu.per_step()
-    for phase in ["read state", "linearise (ME directional derivatives)", f"value ({args.value})", "mpc", "plant step", "total"]:
+    for phase in [
+        "read state",
+        "linearise (ME directional derivatives)",
+        f"value ({args.value})",
+        "mpc",
+        "plant step",
+        "total",
+    ]:
         nv = f"{n[phase] * 1e6:10.1f}" if phase in n else f"{'—':>10}"
         print(f"  {phase:<40} native {nv}   FMU {f[phase] * 1e6:10.1f}")
     print(f"  FMU-driven / native total: {f['total'] / n['total']:.1f}×")

@@ -31,6 +31,7 @@ Episode ``e`` of a run with ``--seed S`` resets the policy with ``S + e`` and, w
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import inspect
 import json
@@ -166,7 +167,9 @@ def _python_object(target: str) -> Any:
         obj = obj()
     for method in ("reset", "act"):
         if not callable(getattr(obj, method, None)):
-            raise BenchError(f"py:{target} gives a {type(obj).__name__} without {method}(); a policy needs reset(seed) and act(obs)")
+            raise BenchError(
+                f"py:{target} gives a {type(obj).__name__} without {method}(); a policy needs reset(seed) and act(obs)"
+            )
     return obj
 
 
@@ -337,6 +340,20 @@ class PolicyResult:
         return s
 
 
+def _increments(progress: Callable[[int], None] | None) -> Callable[[int], None]:
+    """A callback taking the control steps done so far in an episode that passes on the steps
+    done since its last call (a progress bar's ``update``)."""
+    last = 0
+
+    def tick(done: int) -> None:
+        nonlocal last
+        if progress is not None:
+            progress(done - last)
+        last = done
+
+    return tick
+
+
 def run_policy(
     task: str,
     spec: str,
@@ -357,13 +374,7 @@ def run_policy(
     resolved = resolved or resolve(spec, task, vertebrae)
     results = []
     for e in range(episodes):
-        last = [0]
-
-        def tick(done: int) -> None:
-            if progress is not None:
-                progress(done - last[0])
-            last[0] = done
-
+        tick = _increments(progress)
         results.append(
             run_episode(task, resolved, e, seed, noise, vertebrae=vertebrae, params=params, steps=steps, progress=tick)
         )
@@ -528,7 +539,9 @@ def check_run(task: str, vertebrae: int, seed: int, episodes: int, params: dict[
         raise BenchError(f"--vertebrae must be in 1..={_core.MAX_TASK_VERTEBRAE} for {task}, got {vertebrae}")
     last = int(seed) + int(episodes) - 1
     if not (SEED_RANGE[0] <= int(seed) and last <= SEED_RANGE[1]):
-        raise BenchError(f"--seed must be in 0..={SEED_RANGE[1]} (with --episodes {episodes}: up to {last}), got {seed}")
+        raise BenchError(
+            f"--seed must be in 0..={SEED_RANGE[1]} (with --episodes {episodes}: up to {last}), got {seed}"
+        )
     for key, value in params.items():
         if not np.isfinite(value):
             raise BenchError(f"--param {key}: must be finite, got {value}")
@@ -603,8 +616,7 @@ def progress_bar(total: int, enabled: bool | None, unit: str = "step", initial: 
     except ImportError:
         return _NoBar()
     # disable=None: a bar on a terminal, nothing in a log file, unless --progress forces it.
-    return tqdm(total=total, initial=initial, unit=unit, dynamic_ncols=True,
-                disable=None if enabled is None else False)
+    return tqdm(total=total, initial=initial, unit=unit, dynamic_ncols=True, disable=None if enabled is None else False)
 
 
 def add_parser(sub) -> None:
@@ -622,21 +634,48 @@ def add_parser(sub) -> None:
     b.add_argument("--out", default="out/bench", help="output directory")
     b.add_argument("--vertebrae", type=int, default=3, help="moving vertebrae of the 3D tasks")
     b.add_argument("--steps", type=int, default=None, help="run only this many control steps (smoke runs)")
-    b.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help=f"vary a model parameter ({', '.join(PARAMETERS)}); plant and controllers use it")
-    b.add_argument("--progress", action=__import__("argparse").BooleanOptionalAction, default=None,
-                   help="progress bar (default: on a terminal only)")
+    b.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help=f"vary a model parameter ({', '.join(PARAMETERS)}); plant and controllers use it",
+    )
+    b.add_argument(
+        "--progress",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="progress bar (default: on a terminal only)",
+    )
     b.add_argument("--threads", type=int, default=1, help="torch threads for learned policies")
-    b.add_argument("--inference", choices=INFERENCE, default="auto",
-                   help="learned policies (sb3:, rllib:): rust evaluates plain MLPs in Rust, the same bits on "
-                        "every CPU; torch uses the framework; auto (default) takes rust where it applies")
-    b.add_argument("--sweep", default=None, metavar="FILE.toml",
-                   help="run the grid of a sweep file instead of --task/--policy (see ultraspine.sweep)")
-    b.add_argument("--ray", nargs="?", const="local-default", default=None, metavar="ADDRESS",
-                   help="every episode a Ray task: no ADDRESS starts or joins a local instance, `auto` "
-                        "joins a running cluster, host:port or ray://host:port a given one")
-    b.add_argument("--resume", action=__import__("argparse").BooleanOptionalAction, default=True,
-                   help="sweeps and --ray runs: skip episodes whose results exist in --out (default)")
+    b.add_argument(
+        "--inference",
+        choices=INFERENCE,
+        default="auto",
+        help="learned policies (sb3:, rllib:): rust evaluates plain MLPs in Rust, the same bits on "
+        "every CPU; torch uses the framework; auto (default) takes rust where it applies",
+    )
+    b.add_argument(
+        "--sweep",
+        default=None,
+        metavar="FILE.toml",
+        help="run the grid of a sweep file instead of --task/--policy (see ultraspine.sweep)",
+    )
+    b.add_argument(
+        "--ray",
+        nargs="?",
+        const="local-default",
+        default=None,
+        metavar="ADDRESS",
+        help="every episode a Ray task: no ADDRESS starts or joins a local instance, `auto` "
+        "joins a running cluster, host:port or ray://host:port a given one",
+    )
+    b.add_argument(
+        "--resume",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="sweeps and --ray runs: skip episodes whose results exist in --out (default)",
+    )
     b.set_defaults(func=_cmd)
 
 

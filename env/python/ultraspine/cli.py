@@ -50,6 +50,8 @@ def zoo_hyperparams() -> str:
             lines.append(f"  {k}: {'!!float ' if isinstance(v, float) and k == 'learning_rate' else ''}{v}")
         lines.append(f'  policy_kwargs: "dict(log_std_init={PPO_LOG_STD_INIT})"')
     return "\n".join(lines) + "\n"
+
+
 SAC_DEFAULTS = dict(learning_rate=1e-3, buffer_size=200_000, learning_starts=1_000, batch_size=256, gamma=0.99)
 
 
@@ -70,7 +72,10 @@ RESULT_KEYS = (
 )
 
 #: The baselines a ``result.json`` compares a learned policy with, per task.
-RESULT_BASELINES = {"bend2d": ("feedforward", "reference-mpc", "smoothing-mpc"), "bend3d": ("feedforward", "reference-mpc")}
+RESULT_BASELINES = {
+    "bend2d": ("feedforward", "reference-mpc", "smoothing-mpc"),
+    "bend3d": ("feedforward", "reference-mpc"),
+}
 
 
 def evaluate(spec: str, task: str, episodes: int = 1, seed: int = 0, inference: str = "auto") -> dict:
@@ -180,7 +185,15 @@ def cmd_train(args: argparse.Namespace) -> int:
             hyper["learning_rate"] = args.learning_rate
         hyper["n_steps"] = min(hyper["n_steps"], max(64, args.timesteps // n_envs))
         hyper["batch_size"] = min(hyper["batch_size"], hyper["n_steps"] * n_envs)
-        model = PPO("MlpPolicy", venv, seed=args.seed, device="cpu", verbose=0, policy_kwargs=dict(log_std_init=PPO_LOG_STD_INIT), **hyper)
+        model = PPO(
+            "MlpPolicy",
+            venv,
+            seed=args.seed,
+            device="cpu",
+            verbose=0,
+            policy_kwargs=dict(log_std_init=PPO_LOG_STD_INIT),
+            **hyper,
+        )
     else:
         hyper = dict(SAC_DEFAULTS)
         if args.learning_rate is not None:
@@ -309,28 +322,47 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ultraspine", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a stable-baselines3 (default) or RLlib agent on a bending task")
-    t.add_argument("--backend", choices=["sb3", "rllib"], default="sb3",
-                   help="sb3: stable-baselines3 in this process; rllib: PPO on Ray RLlib (pip install ultraspine[ray])")
+    t.add_argument(
+        "--backend",
+        choices=["sb3", "rllib"],
+        default="sb3",
+        help="sb3: stable-baselines3 in this process; rllib: PPO on Ray RLlib (pip install ultraspine[ray])",
+    )
     t.add_argument("--algo", choices=["ppo", "sac"], default="ppo")
     t.add_argument("--task", choices=sorted(TASK_IDS), default="bend2d")
     t.add_argument("--timesteps", type=int, default=1_000_000)
-    t.add_argument("--n-envs", type=int, default=0,
-                   help="native sub-environments (default: 8 for PPO, 1 for SAC; rllib: per env runner, default 4)")
+    t.add_argument(
+        "--n-envs",
+        type=int,
+        default=0,
+        help="native sub-environments (default: 8 for PPO, 1 for SAC; rllib: per env runner, default 4)",
+    )
     t.add_argument("--env-runners", type=int, default=2, help="rllib: Ray env runners (sampling actors)")
-    t.add_argument("--ray-address", default=None,
-                   help="rllib: Ray cluster (host:port, ray://host:port, auto, local; default: RAY_ADDRESS or local)")
+    t.add_argument(
+        "--ray-address",
+        default=None,
+        help="rllib: Ray cluster (host:port, ray://host:port, auto, local; default: RAY_ADDRESS or local)",
+    )
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--out", default="out/train")
     t.add_argument("--threads", type=int, default=1, help="torch threads (1 on a 2-core machine)")
     t.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=True)
     t.add_argument("--learning-rate", type=float, default=None, help="override the algorithm's learning rate")
     t.add_argument("--resume", default=None, help="continue training a saved model (and its vecnormalize.pkl)")
-    t.add_argument("--normalize", action=argparse.BooleanOptionalAction, default=True,
-                   help="VecNormalize observations and rewards (statistics saved with the model)")
+    t.add_argument(
+        "--normalize",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="VecNormalize observations and rewards (statistics saved with the model)",
+    )
     t.add_argument("--eval", action=argparse.BooleanOptionalAction, default=True, help="evaluate after training")
-    t.add_argument("--action-mode", choices=("normalized", "residual", "metres"), default="normalized",
-                   help="the environments' action_mode (recorded beside the model; residual: a correction "
-                        "around the reference input)")
+    t.add_argument(
+        "--action-mode",
+        choices=("normalized", "residual", "metres"),
+        default="normalized",
+        help="the environments' action_mode (recorded beside the model; residual: a correction "
+        "around the reference input)",
+    )
     t.set_defaults(func=cmd_train)
     e = sub.add_parser("evaluate", help="tracking errors of a saved model and of the baselines (benchmark runner)")
     e.add_argument("--model", required=True, help="an SB3 .zip, or any --policy of `ultraspine bench` (rllib:DIR, ...)")
@@ -338,12 +370,24 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--episodes", type=int, default=1)
     e.add_argument("--seed", type=int, default=0)
     e.add_argument("--threads", type=int, default=1)
-    e.add_argument("--inference", choices=("auto", "rust", "torch"), default="auto",
-                   help="learned policies: Rust (the same bits on every CPU) or torch")
-    e.add_argument("--normalizer", default=None, metavar="VECNORMALIZE.pkl",
-                   help="the model's observation statistics (default: beside it, or RL Zoo's <run>/<env>/)")
-    e.add_argument("--write", default=None, metavar="RESULT.json",
-                   help="update the evaluated part of a result.json (policy, baselines, ratios; rust path)")
+    e.add_argument(
+        "--inference",
+        choices=("auto", "rust", "torch"),
+        default="auto",
+        help="learned policies: Rust (the same bits on every CPU) or torch",
+    )
+    e.add_argument(
+        "--normalizer",
+        default=None,
+        metavar="VECNORMALIZE.pkl",
+        help="the model's observation statistics (default: beside it, or RL Zoo's <run>/<env>/)",
+    )
+    e.add_argument(
+        "--write",
+        default=None,
+        metavar="RESULT.json",
+        help="update the evaluated part of a result.json (policy, baselines, ratios; rust path)",
+    )
     e.set_defaults(func=cmd_evaluate)
     from .bench import add_parser as add_bench_parser
 

@@ -97,7 +97,9 @@ def _linear_stack(modules, where: str) -> tuple[list[tuple[np.ndarray, np.ndarra
     return layers, after
 
 
-def _chain(parts: list[tuple[list, list]], where: str) -> tuple[list[tuple[np.ndarray, np.ndarray]], str | None, str | None]:
+def _chain(
+    parts: list[tuple[list, list]], where: str
+) -> tuple[list[tuple[np.ndarray, np.ndarray]], str | None, str | None]:
     """Join stacks into one network: every layer but the last followed by one activation of
     a single kind. Returns (layers, activation, the last layer's own activation or None)."""
     layers = [layer for ls, _ in parts for layer in ls]
@@ -157,7 +159,9 @@ def sb3_network(model, where: str = "model") -> dict[str, Any]:
         if getattr(actor, "use_sde", False):
             raise UnsupportedArchitecture(f"{where}: gSDE actor")
         if hasattr(actor, "latent_pi"):  # SAC: tanh(mu(latent_pi(x)))
-            layers, act, last = _chain([_linear_stack([actor.latent_pi], where), _linear_stack([actor.mu], where)], where)
+            layers, act, last = _chain(
+                [_linear_stack([actor.latent_pi], where), _linear_stack([actor.mu], where)], where
+            )
             if last is not None:
                 raise UnsupportedArchitecture(f"{where}: an activation after the mean layer")
         else:  # TD3 / DDPG: mu ends with Tanh
@@ -195,9 +199,16 @@ def save_export(path: Path, network: dict[str, Any], norm: dict[str, Any] | None
     if norm is not None:
         arrays["obs_mean"] = norm["obs_mean"]
         arrays["obs_divisor"] = norm["obs_divisor"]
-    head = dict(header, format=FORMAT, version=VERSION, layers=len(network["layers"]),
-                activation=network["activation"], output=network["output"], algo=network.get("algo"),
-                obs_clip=None if norm is None else norm["obs_clip"])
+    head = dict(
+        header,
+        format=FORMAT,
+        version=VERSION,
+        layers=len(network["layers"]),
+        activation=network["activation"],
+        output=network["output"],
+        algo=network.get("algo"),
+        obs_clip=None if norm is None else norm["obs_clip"],
+    )
     arrays["header"] = np.array(json.dumps(head, sort_keys=True))
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as f:
@@ -218,8 +229,17 @@ def load_export(path: str | Path, name: str = "mlp") -> tuple[Any, dict[str, Any
             low, high = z["action_low"], z["action_high"]
     except (OSError, KeyError, json.JSONDecodeError, ValueError) as e:
         raise ValueError(f"{path}: not a readable {FORMAT} export ({e})") from e
-    return build(layers, head["activation"], head["output"], low, high,
-                 norm[0] if norm else None, norm[1] if norm else None, head.get("obs_clip"), name), head
+    return build(
+        layers,
+        head["activation"],
+        head["output"],
+        low,
+        high,
+        norm[0] if norm else None,
+        norm[1] if norm else None,
+        head.get("obs_clip"),
+        name,
+    ), head
 
 
 def build(layers, activation, output, low, high, mean=None, divisor=None, clip=None, name="mlp"):
@@ -319,7 +339,9 @@ def rllib_network(module, where: str = "checkpoint") -> dict[str, Any]:
         layers[-1] = (w[:m], b[:m])
     elif w.shape[0] != m:
         raise UnsupportedArchitecture(f"{where}: pi head gives {w.shape[0]} outputs for {m} actions")
-    return dict(layers=layers, activation=act, output="unsquash-clip", action_low=low, action_high=high, algo="rllib-ppo")
+    return dict(
+        layers=layers, activation=act, output="unsquash-clip", action_low=low, action_high=high, algo="rllib-ppo"
+    )
 
 
 __all__ = [

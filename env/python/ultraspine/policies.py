@@ -209,17 +209,29 @@ class SB3Policy:
                 raise
             self.fallback_reason = str(e)
             return None
-        header = dict(source="stable-baselines3", model=path.name, model_sha256=model_sha,
-                      normalizer=None if self.normalizer_path is None else self.normalizer_path.name,
-                      normalizer_sha256=norm_sha)
+        header = dict(
+            source="stable-baselines3",
+            model=path.name,
+            model_sha256=model_sha,
+            normalizer=None if self.normalizer_path is None else self.normalizer_path.name,
+            normalizer_sha256=norm_sha,
+        )
         try:
             learned.save_export(export, network, norm, header)
         except OSError:
             pass  # a read-only folder: evaluate from memory
         norm = norm or {}
-        return learned.build(network["layers"], network["activation"], network["output"], network["action_low"],
-                             network["action_high"], norm.get("obs_mean"), norm.get("obs_divisor"),
-                             norm.get("obs_clip"), self.name)
+        return learned.build(
+            network["layers"],
+            network["activation"],
+            network["output"],
+            network["action_low"],
+            network["action_high"],
+            norm.get("obs_mean"),
+            norm.get("obs_divisor"),
+            norm.get("obs_clip"),
+            self.name,
+        )
 
     def _load_torch(self, path: Path) -> None:
         """SB3's own model and the frozen ``VecNormalize`` (torch path, and for exporting)."""

@@ -47,7 +47,11 @@ def _dof(task: str) -> int:
 
 
 def _labels(task: str) -> list[str]:
-    pos = ["x (m)", "z (m)", "θ (rad)"] if _dof(task) == 3 else ["x (m)", "y (m)", "z (m)", "T (rad)", "G (rad)", "P (rad)"]
+    pos = (
+        ["x (m)", "z (m)", "θ (rad)"]
+        if _dof(task) == 3
+        else ["x (m)", "y (m)", "z (m)", "T (rad)", "G (rad)", "P (rad)"]
+    )
     return pos + ["d" + p.split(" ")[0] + "/dt" for p in pos]
 
 
@@ -120,10 +124,16 @@ def task_figures(out: Path, task: str, rows: list[dict[str, Any]]) -> list[str]:
         a.plot(ref[:, o + ix], ref[:, o + iz], "k--", lw=1.5, label="reference" if b == 0 else None)
         for c, (r, z) in enumerate(runs):
             x = z["states"][0]
-            a.plot(x[:, o + ix], x[:, o + iz], color=colors[c % len(colors)], lw=1,
-                   label=r["policy"] if b == 0 else None)
-        a.annotate(f"vertebra {b + 1}", (ref[-1, o + ix], ref[-1, o + iz]), fontsize=7,
-                   xytext=(4, 4), textcoords="offset points")
+            a.plot(
+                x[:, o + ix], x[:, o + iz], color=colors[c % len(colors)], lw=1, label=r["policy"] if b == 0 else None
+            )
+        a.annotate(
+            f"vertebra {b + 1}",
+            (ref[-1, o + ix], ref[-1, o + iz]),
+            fontsize=7,
+            xytext=(4, 4),
+            textcoords="offset points",
+        )
     a.set_xlabel("X (m)")
     a.set_ylabel("Z (m)")
     a.set_title(f"{task}: X-Z paths of the vertebrae (first episode)")
@@ -322,7 +332,11 @@ def task_section(task: str, rows: list[dict[str, Any]], figures: list[str]) -> s
     lines += published_lines(task, rows)
     if figures:
         lines += ["", "Figures: " + ", ".join(f"[{Path(f).name}]({f})" for f in figures), ""]
-        lines += [f"![{task} X-Z paths]({task}/xz_paths.png)", "", f"![{task} tracking error]({task}/tracking_error.png)"]
+        lines += [
+            f"![{task} X-Z paths]({task}/xz_paths.png)",
+            "",
+            f"![{task} tracking error]({task}/tracking_error.png)",
+        ]
     return "\n".join(lines) + "\n"
 
 

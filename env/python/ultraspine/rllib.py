@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import gymnasium
 import numpy as np
 
 from .cli import TASK_IDS
@@ -125,7 +126,9 @@ def connect(address: str | None = None, timeout_s: float = 5.0) -> bool:
     if target not in (None, "local", "auto"):
         hp = _host_port(target)
         if hp is None:
-            raise RayConnectionError(f"cannot parse the Ray address {target!r} (expected host:port, ray://host:port, auto or local)")
+            raise RayConnectionError(
+                f"cannot parse the Ray address {target!r} (expected host:port, ray://host:port, auto or local)"
+            )
         try:
             socket.create_connection(hp, timeout=timeout_s).close()
         except OSError as e:
@@ -246,8 +249,17 @@ class RLlibPolicy:
             mean = np.zeros(dim) if f_mean is None else np.asarray(f_mean, np.float64)
             divisor = np.ones(dim) if f_std is None else np.asarray(f_std, np.float64) + SMALL_NUMBER
             clip = float(f_clip) if f_clip else None
-        return learned.build(net["layers"], net["activation"], net["output"], net["action_low"], net["action_high"],
-                             mean, divisor, clip, self.name)
+        return learned.build(
+            net["layers"],
+            net["activation"],
+            net["output"],
+            net["action_low"],
+            net["action_high"],
+            mean,
+            divisor,
+            clip,
+            self.name,
+        )
 
     def _load_filter(self, connector_path: Path):
         """(mean, std, clip) of the checkpoint's MeanStdFilter, or None if it has none; sets
@@ -411,7 +423,11 @@ def build_config(
                 free_log_std=h["free_log_std"],
             )
         )
-        .callbacks(on_algorithm_init=functools.partial(_on_algorithm_init, log_std_init=h["log_std_init"], mean_gain=h["mean_gain"]))
+        .callbacks(
+            on_algorithm_init=functools.partial(
+                _on_algorithm_init, log_std_init=h["log_std_init"], mean_gain=h["mean_gain"]
+            )
+        )
         .debugging(seed=seed)
     )
 
@@ -555,7 +571,7 @@ def train(
         "build_time_s": build_s,
         "train_wall_time_s": wall,
         "model": str(ckpt),
-        "versions": {"ray": ray.__version__, "gymnasium": __import__("gymnasium").__version__},
+        "versions": {"ray": ray.__version__, "gymnasium": gymnasium.__version__},
         "command": command
         or f"ultraspine train --backend rllib --task {task} --timesteps {timesteps} --env-runners {env_runners} "
         f"--n-envs {envs_per_runner} --seed {seed} --out {out}",

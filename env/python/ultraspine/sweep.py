@@ -35,13 +35,12 @@ import json
 import os
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-
 import numpy as np
+import tomllib
 
 from .bench import (
     PARAMETERS,
@@ -336,8 +335,13 @@ def run_sweep(
         bar.close()
     wall = time.perf_counter() - t0
     failed = gather(sweep, out, keys, command)
-    return {"episodes": len(keys), "ran": len(todo), "skipped": len(keys) - len(todo), "failed_policies": failed,
-            "wall_time_s": wall}
+    return {
+        "episodes": len(keys),
+        "ran": len(todo),
+        "skipped": len(keys) - len(todo),
+        "failed_policies": failed,
+        "wall_time_s": wall,
+    }
 
 
 def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | None = None) -> int:
@@ -363,19 +367,25 @@ def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | N
     for v in variants:
         write_report(sweep.task_dir(out, v))
     if len(variants) > 1:
-        lines = ["# UltraSpine benchmark sweep", "", "| variant | noise | parameters | vertebrae | report |", "|---|---|---|---|---|"]
+        lines = [
+            "# UltraSpine benchmark sweep",
+            "",
+            "| variant | noise | parameters | vertebrae | report |",
+            "|---|---|---|---|---|",
+        ]
         for v in variants:
             params = ", ".join(f"{k} = {x:g}" for k, x in v.params) or "task's own"
-            lines.append(f"| {v.name} | {'on' if v.noise else 'off'} | {params} | {v.vertebrae} | [{v.name}/report.md]({v.name}/report.md) |")
+            lines.append(
+                f"| {v.name} | {'on' if v.noise else 'off'} | {params} | {v.vertebrae} | [{v.name}/report.md]({v.name}/report.md) |"
+            )
         (out / "report.md").write_text("\n".join(lines) + "\n")
     return failed
 
 
 def main(args) -> int:
     """``ultraspine bench --sweep FILE`` / ``ultraspine bench ... --ray``."""
-    from .rllib import RayConnectionError, RayUnavailableError
-
     from . import _core
+    from .rllib import RayConnectionError, RayUnavailableError
 
     try:
         if args.sweep:

@@ -3,7 +3,6 @@ of the outputs, computed through the FMU's own interface."""
 
 import numpy as np
 import pytest
-
 from fmu_helpers import CASES, Slave
 
 
@@ -12,8 +11,10 @@ def test_directional_derivatives_match_central_differences(version, model):
     s = Slave(version, model)
     s.enter_init()
     ns = len(s.names("state"))
-    x0 = [float(s.md.modelVariables[[v.name for v in s.md.modelVariables].index(f"initial_state[{i + 1}]")].start)
-          for i in range(ns)]
+    x0 = [
+        float(s.md.modelVariables[[v.name for v in s.md.modelVariables].index(f"initial_state[{i + 1}]")].start)
+        for i in range(ns)
+    ]
     x0 = [x + 1e-3 * np.sin(0.7 * i) for i, x in enumerate(x0)]
     s.set({f"initial_state[{i + 1}]": x for i, x in enumerate(x0)})
     u_vrs = s.vr_list("rest_length")

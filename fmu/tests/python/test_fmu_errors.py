@@ -11,7 +11,7 @@ import pytest
 
 HERE = Path(__file__).resolve().parent
 
-PRELUDE = '''
+PRELUDE = """
 import ctypes, math, sys
 from fmpy.fmi1 import FMICallException
 from fmu_helpers import Slave, H
@@ -35,7 +35,7 @@ def started(start=None):
     s.init(start)
     s.step(H[M])
     return s
-'''
+"""
 
 CASES = {
     "nan_rest_length": """
@@ -328,7 +328,8 @@ if sys.platform != "linux":  # pragma: no cover
 def test_error_case_in_subprocess(case, version, model):
     code = PRELUDE + CASES[case] + "\nprint('CASE-OK')\n"
     env = dict(os.environ, PYTHONPATH=str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    r = subprocess.run([sys.executable, "-c", code, version, model], capture_output=True, text=True,
-                       env=env, cwd=HERE, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-c", code, version, model], capture_output=True, text=True, env=env, cwd=HERE, timeout=120
+    )
     assert r.returncode == 0, f"exit {r.returncode}\n{r.stdout}\n{r.stderr}"
     assert "CASE-OK" in r.stdout, r.stdout + r.stderr

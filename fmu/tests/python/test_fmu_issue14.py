@@ -15,12 +15,11 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from fmu_helpers import CASES, VERSIONS, unzipped
 
 HERE = Path(__file__).resolve().parent
 
-RESTART = r'''
+RESTART = r"""
 import json, math, sys
 from fmu_helpers import Slave
 
@@ -56,9 +55,9 @@ else:
     s.t = t
     json.dump({"restarted": drive(s, 30, 60)}, open(PATH + ".out", "w"))
 print("CASE-OK")
-'''
+"""
 
-HELD_STATES = r'''
+HELD_STATES = r"""
 import ctypes, os, sys
 from fmu_helpers import unzipped
 
@@ -114,13 +113,14 @@ growth = rss() - base
 print("RSS growth", growth)
 assert growth < 256 * 1024, f"RSS grew by {growth} bytes over 10 000 cycles"
 print("CASE-OK")
-'''
+"""
 
 
 def run_script(code, *args):
     env = dict(os.environ, PYTHONPATH=str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, env=env,
-                       cwd=HERE, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-c", code, *args], capture_output=True, text=True, env=env, cwd=HERE, timeout=300
+    )
     assert r.returncode == 0 and "CASE-OK" in r.stdout, f"exit {r.returncode}\n{r.stdout}\n{r.stderr}"
     return r.stdout
 

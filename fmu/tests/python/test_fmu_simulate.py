@@ -10,7 +10,6 @@ import zipfile
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
-
 from fmu_helpers import CASES, LEGACY, ROOT, fmu_path, unzipped
 
 VECTORS = ROOT / "tests" / "vectors"
@@ -39,8 +38,12 @@ def test_simulate_with_input_signal(version, model):
     rows = [[r * (1.0 - 0.03 * math.sin(20 * tk)) for r in r0] for tk in t[:-1]]
     signal = staircase(list(t), rows, names)
     res = simulate_fmu(
-        fmu_path(version, model), fmi_type="CoSimulation", stop_time=0.1, output_interval=1e-3,
-        input=signal, validate=True,
+        fmu_path(version, model),
+        fmi_type="CoSimulation",
+        stop_time=0.1,
+        output_interval=1e-3,
+        input=signal,
+        validate=True,
     )
     assert len(res) == 101
     for n in res.dtype.names:
@@ -60,10 +63,26 @@ def test_fmpy_cli_simulate_with_input_file(tmp_path, version, model):
         w.writerow([0.05, *[r * 0.98 for r in r0]])
     out = tmp_path / "out.csv"
     r = subprocess.run(
-        [sys.executable, "-m", "fmpy", "simulate", fmu_path(version, model), "--interface-type", "CoSimulation",
-         "--validate", "--input-file", str(inp), "--output-interval", "0.001", "--stop-time", "0.05",
-         "--output-file", str(out)],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "fmpy",
+            "simulate",
+            fmu_path(version, model),
+            "--interface-type",
+            "CoSimulation",
+            "--validate",
+            "--input-file",
+            str(inp),
+            "--output-interval",
+            "0.001",
+            "--stop-time",
+            "0.05",
+            "--output-file",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
     )
     assert r.returncode == 0, r.stdout + r.stderr
     header = out.read_text().splitlines()[0]
@@ -78,8 +97,13 @@ def test_default_experiment_reproduces_the_shipped_reference(version, model):
     ref = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
     _, md = unzipped(version, model)
     de = md.defaultExperiment
-    res = simulate_fmu(fmu_path(version, model), fmi_type="CoSimulation", output=header[1:],
-                       stop_time=float(de.stopTime), output_interval=float(de.stepSize))
+    res = simulate_fmu(
+        fmu_path(version, model),
+        fmi_type="CoSimulation",
+        output=header[1:],
+        stop_time=float(de.stopTime),
+        output_interval=float(de.stepSize),
+    )
     assert len(res) == len(ref)
     # Time is fmpy's own clock (within rounding of the FMU's t0 + n h); every output is exact.
     np.testing.assert_allclose(res["time"], ref[:, 0], rtol=0, atol=1e-12)
@@ -105,9 +129,15 @@ def test_legacy_2d_replays_the_published_closed_loop(version):
     signal = staircase(times, inputs, [f"rest_length[{j}]" for j in range(1, 5)])
     start = dict(LEGACY["UltraSpine2D"])
     start.update({f"initial_state[{i + 1}]": float(rows[0][f"{k}_rec"]) for i, k in enumerate(keys)})
-    res = simulate_fmu(fmu_path(version, "UltraSpine2D"), fmi_type="CoSimulation", start_values=start,
-                       input=signal, stop_time=times[-1], output_interval=1e-5,
-                       output=[f"state[{i}]" for i in range(1, 7)])
+    res = simulate_fmu(
+        fmu_path(version, "UltraSpine2D"),
+        fmi_type="CoSimulation",
+        start_values=start,
+        input=signal,
+        stop_time=times[-1],
+        output_interval=1e-5,
+        output=[f"state[{i}]" for i in range(1, 7)],
+    )
     assert len(res) == n + 1
     worst = 0.0
     for k in range(n + 1):
@@ -132,9 +162,15 @@ def test_legacy_3d_replays_the_published_run(version):
     times = [k * 1e-3 for k in range(n + 1)]
     inputs = [[r0[j] - float(rows[k][f"u{j + 1}"]) for j in range(24)] for k in range(1, n + 1)]
     signal = staircase(times, inputs, [f"rest_length[{j}]" for j in range(1, 25)])
-    res = simulate_fmu(fmu_path(version, "UltraSpine3D"), fmi_type="CoSimulation",
-                       start_values=dict(LEGACY["UltraSpine3D"]), input=signal, stop_time=times[-1],
-                       output_interval=1e-3, output=[f"state[{i}]" for i in range(1, 37)])
+    res = simulate_fmu(
+        fmu_path(version, "UltraSpine3D"),
+        fmi_type="CoSimulation",
+        start_values=dict(LEGACY["UltraSpine3D"]),
+        input=signal,
+        stop_time=times[-1],
+        output_interval=1e-3,
+        output=[f"state[{i}]" for i in range(1, 37)],
+    )
     assert len(res) == n + 1
     names = ["x", "y", "z", "T", "G", "P"]
     worst_pos = 0.0
@@ -159,7 +195,6 @@ def test_model_exchange_with_fmpy_cvode_agrees_with_co_simulation(version, model
     outputs = [f"state[{i}]" for i in (1, 2, 3)]
     kw = dict(stop_time=0.1, output_interval=1e-3, input=signal, output=outputs, validate=True)
     cs = simulate_fmu(fmu_path(version, model), fmi_type="CoSimulation", **kw)
-    me = simulate_fmu(fmu_path(version, model), fmi_type="ModelExchange", solver="CVode",
-                      relative_tolerance=1e-9, **kw)
+    me = simulate_fmu(fmu_path(version, model), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-9, **kw)
     for n in outputs:
         np.testing.assert_allclose(me[n][-1], cs[n][-1], rtol=1e-5, atol=1e-7, err_msg=n)

@@ -5,7 +5,6 @@ import math
 import threading
 
 import pytest
-
 from fmu_helpers import CASES, H, Slave, rss_bytes
 
 

@@ -10,7 +10,6 @@ import zipfile
 
 import pytest
 from fmpy.validation import validate_fmu
-
 from fmu_helpers import CASES, fmu_path
 
 FMI2_FUNCTIONS = """
@@ -66,7 +65,9 @@ def test_fmpy_validate_finds_no_problems(version, model):
 
 @pytest.mark.parametrize("version,model", CASES)
 def test_fmpy_validate_cli(version, model):
-    r = subprocess.run([sys.executable, "-m", "fmpy", "validate", fmu_path(version, model)], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "fmpy", "validate", fmu_path(version, model)], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     assert "No problems found." in r.stdout
 

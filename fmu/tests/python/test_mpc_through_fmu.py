@@ -19,7 +19,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from fmu_helpers import ROOT, fmu_path
 
 try:
@@ -46,8 +45,10 @@ def test_fmu_closed_loop_reproduces_the_native_one_bit_for_bit(version, native):
     assert len(fmu.states) == STEPS + 1
     xs_f, xs_n = np.asarray(fmu.states), np.asarray(native.states)
     diff = float(np.max(np.abs(xs_f - xs_n)))
-    print(f"\n{version}: max |x_fmu - x_native| = {diff:.3e} over {STEPS} steps; "
-          f"time per step FMU {fmu.per_step()['total'] * 1e6:.0f} us, native {native.per_step()['total'] * 1e6:.0f} us")
+    print(
+        f"\n{version}: max |x_fmu - x_native| = {diff:.3e} over {STEPS} steps; "
+        f"time per step FMU {fmu.per_step()['total'] * 1e6:.0f} us, native {native.per_step()['total'] * 1e6:.0f} us"
+    )
     assert np.array_equal(xs_f, xs_n), f"states differ by up to {diff}"
     assert np.array_equal(np.asarray(fmu.inputs), np.asarray(native.inputs))
     assert fmu.statuses == native.statuses

@@ -61,8 +61,11 @@ def options_json(kw: dict[str, Any], vertebrae: int | None = None) -> str:
 def task_options(task: str) -> dict[str, Any]:
     """The ``timing`` and ``variant`` kwargs of a core task name (``bend3d-paper`` →
     timing ``paper``, variant ``physical``)."""
-    suffix = task[len("bend2d"):]
-    return {"timing": "default" if suffix == "" else "paper", "variant": "legacy" if suffix == "-legacy" else "physical"}
+    suffix = task[len("bend2d") :]
+    return {
+        "timing": "default" if suffix == "" else "paper",
+        "variant": "legacy" if suffix == "-legacy" else "physical",
+    }
 
 
 def spaces_of(core) -> tuple[spaces.Box, spaces.Box]:

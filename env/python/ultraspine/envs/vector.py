@@ -94,7 +94,9 @@ class BendVectorEnv(VectorEnv):
             seeds[i] = int(rng.integers(2**63))
             if states is not None:
                 s = self._reset_noise_scale
-                states[i] = self._initial_state + self._position_mask * rng.uniform(-s, s, size=self._initial_state.shape)
+                states[i] = self._initial_state + self._position_mask * rng.uniform(
+                    -s, s, size=self._initial_state.shape
+                )
         return seeds, states
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -109,7 +111,9 @@ class BendVectorEnv(VectorEnv):
         if options is not None and "reset_mask" in options:
             mask = options["reset_mask"]
             if not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)):
-                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}")
+                raise ValueError(
+                    f"options['reset_mask'] must be a bool array of shape ({self.num_envs},), got {mask!r}"
+                )
             if not mask.any():
                 raise ValueError("options['reset_mask'] selects no environment")
         for i in np.flatnonzero(mask):
