@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
-use ultraspine_core::{HALF_HEIGHT, Spine, SpineError, SpineModel, Task};
+use ultraspine_core::{HALF_HEIGHT, Spine, SpineError, SpineModel, SpineParams, Task};
 
 use crate::error::ControlError;
 use crate::mpc::StateIndex;
@@ -156,13 +156,37 @@ pub fn run_episode_with(
     options: &RunOptions,
     after_step: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Episode, RunError> {
+    run_episode_on_plant(task, &task.params, policy, options, after_step)
+}
+
+/// [`run_episode_with`] on a plant that is not the task's model: the spine is built from
+/// `plant` (stiffness, damping, masses of the robot), while the policy, the observation's
+/// task, the reference inputs and the metrics stay the task's (the model the controllers were
+/// built on). This is how a benchmark asks what a controller does when the robot is not its
+/// model. `plant` must have the task's state and cable counts (otherwise a plant error at step
+/// 0).
+pub fn run_episode_on_plant(
+    task: &Task,
+    plant: &SpineParams,
+    policy: &mut dyn Policy,
+    options: &RunOptions,
+    after_step: &mut dyn FnMut(usize) -> bool,
+) -> Result<Episode, RunError> {
     let steps = options.steps.unwrap_or(task.steps);
-    let mut params = task.params.clone();
+    let plant_err = |step, source| RunError::Plant { step, source };
+    for (what, expected, got) in [
+        ("plant state length", task.params.n_states(), plant.n_states()),
+        ("plant cable count", task.params.n_cables(), plant.n_cables()),
+    ] {
+        if expected != got {
+            return Err(plant_err(0, SpineError::Dimension { what, expected, got }));
+        }
+    }
+    let mut params = plant.clone();
     params.noise.enabled = options.noise_seed.is_some();
     if let Some(seed) = options.noise_seed {
         params.noise.seed = seed;
     }
-    let plant_err = |step, source| RunError::Plant { step, source };
     let mut spine = Spine::with_state(params, &task.initial_state).map_err(|e| plant_err(0, e))?;
     policy.reset(options.policy_seed);
     let mut states = Vec::with_capacity(steps + 1);

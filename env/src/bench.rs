@@ -12,38 +12,56 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use ultraspine_controllers::{
     Action, ControlError, Diagnostics, Metrics, Observation, Policy, RunError, RunOptions, compute_metrics,
-    policy_by_name, run_episode_with, summarize,
+    policy_by_name, run_episode_on_plant, summarize,
 };
-use ultraspine_core::{Task, TaskName};
+use ultraspine_core::{SpineParams, Task, TaskName};
 use ultraspine_plugin::PluginPolicy;
 
-use crate::bend::{Parameter, Setup, shared_task_with};
+use crate::bend::{Parameter, Setup, params_with, shared_task_with};
 use crate::errors::{control_to_py, plugin_to_py, to_py, value_error};
 use crate::mlp::{Mlp, PyMlpPolicy};
 use crate::{PyBendTask, rows};
 
-/// The task `name` with `vertebrae` (3D) and the overrides of `params` (a dict of
-/// parameter name → value, see [`Parameter`]), built once per process.
-pub fn bench_task(name: &str, vertebrae: usize, params: Option<&Bound<'_, PyDict>>) -> PyResult<Arc<Task>> {
-    let name: TaskName = name.parse().map_err(to_py)?;
-    let mut overrides = Vec::new();
+/// The overrides of a `params` dict (parameter name → value, see [`Parameter`]); `what`
+/// names the argument in errors.
+fn overrides(what: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(Parameter, f64)>> {
+    let mut out = Vec::new();
     if let Some(d) = params {
         for (k, v) in d.iter() {
             let key: String = k.extract()?;
             let Some(&(parameter, _)) = Parameter::ALL.iter().find(|(_, n)| *n == key) else {
                 let known: Vec<&str> = Parameter::ALL.iter().map(|(_, n)| *n).collect();
                 return Err(value_error(format!(
-                    "unknown model parameter `{key}` (known: {})",
+                    "{what}: unknown model parameter `{key}` (known: {})",
                     known.join(", ")
                 )));
             };
             let value: f64 = v
                 .extract()
-                .map_err(|_| value_error(format!("model parameter `{key}` must be a number")))?;
-            overrides.push((parameter, value));
+                .map_err(|_| value_error(format!("{what}: model parameter `{key}` must be a number")))?;
+            out.push((parameter, value));
         }
     }
-    shared_task_with(name, vertebrae, &overrides).map_err(to_py)
+    Ok(out)
+}
+
+/// `base` with `extra` on top (an entry of `extra` replaces `base`'s for the same parameter).
+fn merged(base: &[(Parameter, f64)], extra: &[(Parameter, f64)]) -> Vec<(Parameter, f64)> {
+    let mut out: Vec<(Parameter, f64)> = base
+        .iter()
+        .filter(|(p, _)| !extra.iter().any(|(q, _)| q == p))
+        .copied()
+        .collect();
+    out.extend_from_slice(extra);
+    out.sort_by_key(|(p, _)| *p);
+    out
+}
+
+/// The task `name` with `vertebrae` (3D) and the overrides of `params` (a dict of
+/// parameter name → value, see [`Parameter`]), built once per process.
+pub fn bench_task(name: &str, vertebrae: usize, params: Option<&Bound<'_, PyDict>>) -> PyResult<Arc<Task>> {
+    let name: TaskName = name.parse().map_err(to_py)?;
+    shared_task_with(name, vertebrae, &overrides("params", params)?).map_err(to_py)
 }
 
 /// Where an [`ObservingPolicy`]'s actions come from.
@@ -281,7 +299,10 @@ fn episode_error(py: Python<'_>, e: RunError, stored: Option<PyErr>) -> PyErr {
 /// into Python), or an object with `reset(seed)` and `act(obs)` (for these two,
 /// `observer`, a `BendTask` of the same task, defines its observation and action units, and
 /// `name` its reported name). `noise_seed`: the §8 noise with that seed (None: none).
-/// `params`: model parameters to vary (`stiffness`, `damping`, `node_mass`). `progress`:
+/// `params`: model parameters to vary (`stiffness`, `damping`, `node_mass`) in the plant and
+/// in the model the policies and reference inputs are built on; `plant_params` only in the
+/// plant (a robot that is not the model), `model_params` only in the model (each on top of
+/// `params`). `progress`:
 /// called with the number of control steps done every `progress_every` steps (and at the
 /// end), with the GIL, outside the timed `act`; Ctrl-C stops the episode there.
 ///
@@ -290,7 +311,8 @@ fn episode_error(py: Python<'_>, e: RunError, stored: Option<PyErr>) -> PyErr {
 /// `status` (T strings), `clipped_actions`, `control_period_s`.
 #[pyfunction]
 #[pyo3(signature = (task, policy, *, vertebrae = 3, noise_seed = None, policy_seed = 0, steps = None,
-    params = None, observer = None, name = None, progress = None, progress_every = 10))]
+    params = None, observer = None, name = None, progress = None, progress_every = 10, plant_params = None,
+    model_params = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_episode<'py>(
     py: Python<'py>,
@@ -305,8 +327,20 @@ pub fn run_episode<'py>(
     name: Option<String>,
     progress: Option<Py<PyAny>>,
     progress_every: usize,
+    plant_params: Option<&Bound<'py, PyDict>>,
+    model_params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let task = bench_task(task, vertebrae, params)?;
+    let task_name: TaskName = task.parse().map_err(to_py)?;
+    let both = overrides("params", params)?;
+    let model_over = merged(&both, &overrides("model_params", model_params)?);
+    let plant_over = merged(&both, &overrides("plant_params", plant_params)?);
+    let task = shared_task_with(task_name, vertebrae, &model_over).map_err(to_py)?;
+    // The plant is the task's model unless its parameters differ from the model's.
+    let plant: SpineParams = if plant_over == model_over {
+        task.params.clone()
+    } else {
+        params_with(task_name, vertebrae, &plant_over).map_err(to_py)?
+    };
     if let Some(s) = steps
         && (s == 0 || s > task.steps)
     {
@@ -341,7 +375,7 @@ pub fn run_episode<'py>(
                 }
             })
         };
-        let r = run_episode_with(&task, any.policy(), &options, &mut after_step);
+        let r = run_episode_on_plant(&task, &plant, any.policy(), &options, &mut after_step);
         (r, any)
     });
     let (stored, clipped) = match &mut any {

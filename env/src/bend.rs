@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use serde::{Deserialize, Serialize};
-use ultraspine_core::{ModelKind, Spine, SpineError, Task, TaskName};
+use ultraspine_core::{ModelKind, Spine, SpineError, SpineParams, Task, TaskName};
 
 /// Limits of the state part of the observation box: positions (m), angles (rad), velocities
 /// (m/s, rad/s). A state outside them ends the episode (`out_of_bounds`).
@@ -150,6 +150,26 @@ impl Parameter {
         (Self::Damping, "damping"),
         (Self::NodeMass, "node_mass"),
     ];
+
+    /// Set this parameter of `params` to `value` (validated later, with the params).
+    pub fn set(self, params: &mut SpineParams, value: f64) {
+        match self {
+            Self::Stiffness => params.stiffness = value,
+            Self::Damping => params.damping = value,
+            Self::NodeMass => params.node_mass = value,
+        }
+    }
+}
+
+/// The model of task `name` with `overrides` applied, validated (the plant of a run whose
+/// robot differs from the controllers' model; no task, so no inverse statics, is built).
+pub fn params_with(name: TaskName, vertebrae: usize, overrides: &[(Parameter, f64)]) -> Result<SpineParams, SpineError> {
+    let mut p = shared_task(name, vertebrae)?.params.clone();
+    for &(parameter, value) in overrides {
+        parameter.set(&mut p, value);
+    }
+    p.validate()?;
+    Ok(p)
 }
 
 /// Tasks by (name, moving vertebrae, parameter overrides as bit patterns, sorted).
@@ -190,12 +210,8 @@ pub fn shared_task_with(
         Task::new(name, vertebrae)?
     } else {
         let mut p = shared_task(name, vertebrae)?.params.clone();
-        for (parameter, value) in overrides {
-            match parameter {
-                Parameter::Stiffness => p.stiffness = *value,
-                Parameter::Damping => p.damping = *value,
-                Parameter::NodeMass => p.node_mass = *value,
-            }
+        for &(parameter, value) in overrides {
+            parameter.set(&mut p, value);
         }
         Task::with_params(name, p)?
     };

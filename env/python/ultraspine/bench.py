@@ -75,6 +75,36 @@ REQUIRED_KEYS = (
     "constraint_violations",
 )
 
+
+@dataclass(frozen=True)
+class ParamSet:
+    """The parameters a run varies: ``both`` (``--param``: the plant and the model the
+    controllers and reference inputs are built on), ``plant`` (``--plant-param``: the robot
+    only) and ``model`` (``--model-param``: the controllers' model only), each a dict of
+    :data:`PARAMETERS` names → values; ``plant`` and ``model`` apply on top of ``both``."""
+
+    both: dict[str, float] = field(default_factory=dict)
+    plant: dict[str, float] = field(default_factory=dict)
+    model: dict[str, float] = field(default_factory=dict)
+
+    @staticmethod
+    def of(params: "ParamSet | dict[str, float] | None") -> "ParamSet":
+        """A ParamSet from itself, a dict (``both``: today's ``params``) or None."""
+        if isinstance(params, ParamSet):
+            return params
+        return ParamSet(both=dict(params or {}))
+
+    def effective_plant(self) -> dict[str, float]:
+        return {**self.both, **self.plant}
+
+    def effective_model(self) -> dict[str, float]:
+        return {**self.both, **self.model}
+
+    def core_kwargs(self) -> dict[str, dict[str, float]]:
+        """The ``params``, ``plant_params`` and ``model_params`` of ``_core.run_episode``."""
+        return {"params": self.both, "plant_params": self.plant, "model_params": self.model}
+
+
 #: Model parameters a run may vary (``params``).
 PARAMETERS: tuple[str, ...] = tuple(_core.PARAMETERS)
 
@@ -265,12 +295,12 @@ def run_episode(
     noise: bool,
     *,
     vertebrae: int = 3,
-    params: dict[str, float] | None = None,
+    params: ParamSet | dict[str, float] | None = None,
     steps: int | None = None,
     progress: Callable[[int], None] | None = None,
 ) -> EpisodeResult:
     """Episode ``episode`` of a run with base seed ``seed`` (policy seed and noise seed
-    ``seed + episode``)."""
+    ``seed + episode``); ``params`` a :class:`ParamSet` or a dict of ``both``."""
     s = int(seed) + int(episode)
     r = _core.run_episode(
         task,
@@ -279,7 +309,7 @@ def run_episode(
         noise_seed=s if noise else None,
         policy_seed=s,
         steps=steps,
-        params=params,
+        **ParamSet.of(params).core_kwargs(),
         observer=resolved.observer,
         name=resolved.name,
         progress=progress,
@@ -312,7 +342,7 @@ class PolicyResult:
     noise: bool
     episodes: list[EpisodeResult]
     vertebrae: int = 3
-    params: dict[str, float] = field(default_factory=dict)
+    params: ParamSet | dict[str, float] = field(default_factory=dict)
     #: The resolved policy's recorded facts (:attr:`Resolved.info`).
     info: dict[str, Any] = field(default_factory=dict)
     #: A built-in MPC's resolved configuration (resolved from ``spec`` if not given).
@@ -327,7 +357,12 @@ class PolicyResult:
         s["clipped_actions"] = sum(e.clipped_actions for e in eps)
         s["control_period_s"] = eps[0].control_period_s
         s["vertebrae"] = self.vertebrae
-        s["params"] = dict(self.params)
+        ps = ParamSet.of(self.params)
+        s["params"] = dict(ps.both)
+        # Both sets the run used: the robot's, and the model's the controllers and the
+        # reference inputs were built on.
+        s["plant_params"] = ps.effective_plant()
+        s["model_params"] = ps.effective_model()
         s.update(self.info)
         if builtin_name(self.spec) is not None:
             config = self.config
@@ -362,7 +397,7 @@ def run_policy(
     seed: int = 0,
     noise: bool = False,
     vertebrae: int = 3,
-    params: dict[str, float] | None = None,
+    params: ParamSet | dict[str, float] | None = None,
     steps: int | None = None,
     resolved: Resolved | None = None,
     progress: Callable[[int], None] | None = None,
@@ -379,7 +414,7 @@ def run_policy(
             run_episode(task, resolved, e, seed, noise, vertebrae=vertebrae, params=params, steps=steps, progress=tick)
         )
     return PolicyResult(
-        task, spec, seed, noise, results, vertebrae, dict(params or {}), dict(resolved.info), resolved.config
+        task, spec, seed, noise, results, vertebrae, ParamSet.of(params), dict(resolved.info), resolved.config
     )
 
 
@@ -473,7 +508,11 @@ def main(args) -> int:
             raise BenchError(f"give at least one --policy (one of: {POLICY_FORMS})")
         if args.episodes < 1:
             raise BenchError(f"--episodes must be >= 1, got {args.episodes}")
-        params = parse_params(args.param)
+        params = ParamSet(
+            both=parse_params(args.param, "--param"),
+            plant=parse_params(args.plant_param, "--plant-param"),
+            model=parse_params(args.model_param, "--model-param"),
+        )
         check_run(task, args.vertebrae, args.seed, args.episodes, params, args.out)
         # Resolve every policy first: a typo or a wrong plugin fails before hours of MPC.
         resolved = [resolve(spec, task, args.vertebrae, args.inference) for spec in dict.fromkeys(args.policy)]
@@ -531,7 +570,9 @@ def main(args) -> int:
 SEED_RANGE = (0, 2**64 - 1)
 
 
-def check_run(task: str, vertebrae: int, seed: int, episodes: int, params: dict[str, float], out: str | Path) -> None:
+def check_run(
+    task: str, vertebrae: int, seed: int, episodes: int, params: ParamSet | dict[str, float], out: str | Path
+) -> None:
     """Refuse, before anything runs, what would fail every episode or lose the results: a
     vertebra count, seed or parameter the task cannot take, an output path under a file.
     Raises :class:`BenchError` naming the flag."""
@@ -542,13 +583,15 @@ def check_run(task: str, vertebrae: int, seed: int, episodes: int, params: dict[
         raise BenchError(
             f"--seed must be in 0..={SEED_RANGE[1]} (with --episodes {episodes}: up to {last}), got {seed}"
         )
-    for key, value in params.items():
-        if not np.isfinite(value):
-            raise BenchError(f"--param {key}: must be finite, got {value}")
+    ps = ParamSet.of(params)
+    for flag, values in (("--param", ps.both), ("--plant-param", ps.plant), ("--model-param", ps.model)):
+        for key, value in values.items():
+            if not np.isfinite(value):
+                raise BenchError(f"{flag} {key}: must be finite, got {value}")
     try:
-        # One step of the cheapest policy builds the task with these parameters as the run
-        # will (cached for it), so a parameter the model refuses fails here, by name.
-        _core.run_episode(task, "zero-change", vertebrae=vertebrae, steps=1, params=params)
+        # One step of the cheapest policy builds the task and the plant with these parameters
+        # as the run will (cached for it), so a parameter the model refuses fails here.
+        _core.run_episode(task, "zero-change", vertebrae=vertebrae, steps=1, **ps.core_kwargs())
     except ValueError as e:
         raise BenchError(f"--param: {e}") from None
     path = Path(out)
@@ -573,22 +616,27 @@ def command_line(args) -> str:
         words += ["--vertebrae", str(args.vertebrae)]
     if args.steps:
         words += ["--steps", str(args.steps)]
-    for item in args.param:
-        words += ["--param", item]
+    for flag, items in (
+        ("--param", args.param),
+        ("--plant-param", args.plant_param),
+        ("--model-param", args.model_param),
+    ):
+        for item in items:
+            words += [flag, item]
     return " ".join(words + ["--out", str(args.out)])
 
 
-def parse_params(items: list[str] | None) -> dict[str, float]:
+def parse_params(items: list[str] | None, flag: str = "--param") -> dict[str, float]:
     """``--param stiffness=1200`` items → a dict (names from :data:`PARAMETERS`)."""
     out: dict[str, float] = {}
     for item in items or []:
         key, sep, value = item.partition("=")
         if not sep or key not in PARAMETERS:
-            raise BenchError(f"--param takes NAME=VALUE with NAME one of {', '.join(PARAMETERS)}, got {item!r}")
+            raise BenchError(f"{flag} takes NAME=VALUE with NAME one of {', '.join(PARAMETERS)}, got {item!r}")
         try:
             out[key] = float(value)
         except ValueError:
-            raise BenchError(f"--param {key}: {value!r} is not a number") from None
+            raise BenchError(f"{flag} {key}: {value!r} is not a number") from None
     return out
 
 
@@ -640,6 +688,20 @@ def add_parser(sub) -> None:
         default=[],
         metavar="NAME=VALUE",
         help=f"vary a model parameter ({', '.join(PARAMETERS)}); plant and controllers use it",
+    )
+    b.add_argument(
+        "--plant-param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="vary a parameter of the plant only: a robot that is not the controllers' model",
+    )
+    b.add_argument(
+        "--model-param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="vary a parameter of the model the controllers and reference inputs are built on only",
     )
     b.add_argument(
         "--progress",

@@ -11,9 +11,12 @@ A sweep file (TOML) lists the grid::
     steps = 600           # optional: shorter episodes
     vertebrae = [3]       # 3D tasks: moving vertebrae to try
     [[params]]            # model parameter sets (none: the task's own); each a table of
-    stiffness = 2000.0    # stiffness / damping / node_mass
+    stiffness = 2000.0    # stiffness / damping / node_mass (plant and controllers' model)
     [[params]]
     stiffness = 4000.0
+    [[params]]            # a robot that is not the model: `plant` changes only the plant,
+    plant = { stiffness = 2400.0 }   # `model` only the controllers' model (as the
+                                     # --plant-param / --model-param flags)
 
 Every episode is one unit of work (a Ray task with ``--ray``): it resolves its policy, runs
 through the controllers crate's runner (:func:`ultraspine.bench.run_episode`), and the driver
@@ -46,6 +49,7 @@ from .bench import (
     PARAMETERS,
     BenchError,
     EpisodeResult,
+    ParamSet,
     PolicyResult,
     Resolved,
     check_task,
@@ -81,6 +85,31 @@ class Variant:
         if self.vertebrae != 3:
             words.append(f"vertebrae-{self.vertebrae}")
         return "_".join(words)
+
+
+def _flatten(table: dict) -> dict[str, float]:
+    """A ``[[params]]`` table as flat keys: ``stiffness`` (plant and model), ``plant.stiffness``
+    and ``model.stiffness`` (its ``plant`` / ``model`` sub-tables)."""
+    if not isinstance(table, dict):
+        raise BenchError(f"params must be tables ([[params]]), got {table!r}")
+    out: dict[str, float] = {}
+    for k, v in table.items():
+        if k in ("plant", "model"):
+            if not isinstance(v, dict):
+                raise BenchError(f"params.{k} must be a table of parameters, got {v!r}")
+            out.update({f"{k}.{name}": x for name, x in v.items()})
+        else:
+            out[k] = v
+    return out
+
+
+def param_set(flat) -> ParamSet:
+    """The :class:`ultraspine.bench.ParamSet` of a variant's flat parameters."""
+    parts: dict[str, dict[str, float]] = {"both": {}, "plant": {}, "model": {}}
+    for k, v in dict(flat).items():
+        side, dot, name = k.partition(".")
+        parts[side if dot else "both"][name if dot else k] = float(v)
+    return ParamSet(**parts)
 
 
 @dataclass(frozen=True)
@@ -120,8 +149,9 @@ class Sweep:
         if not self.vertebrae or any(not isinstance(n, int) or n < 1 for n in self.vertebrae):
             raise BenchError(f"vertebrae must be a list of integers >= 1, got {self.vertebrae!r}")
         for p in self.params:
-            for k, v in p.items():
-                if k not in PARAMETERS:
+            for k, v in _flatten(p).items():
+                name = k.partition(".")[2] or k
+                if name not in PARAMETERS:
                     raise BenchError(f"unknown model parameter {k!r} in params (known: {', '.join(PARAMETERS)})")
                 if not isinstance(v, (int, float)) or isinstance(v, bool):
                     raise BenchError(f"params {k} must be a number, got {v!r}")
@@ -161,7 +191,7 @@ class Sweep:
     def variants(self) -> list[Variant]:
         out = []
         for noise, params, n in itertools.product(self.noise, self.params or [{}], self.vertebrae):
-            out.append(Variant(bool(noise), tuple(sorted((k, float(v)) for k, v in params.items())), int(n)))
+            out.append(Variant(bool(noise), tuple(sorted((k, float(v)) for k, v in _flatten(params).items())), int(n)))
         return list(dict.fromkeys(out))
 
     def keys(self) -> list[EpisodeKey]:
@@ -212,7 +242,7 @@ def run_one(key: EpisodeKey, seed: int, steps: int | None, resolved: Resolved | 
             seed,
             key.variant.noise,
             vertebrae=key.variant.vertebrae,
-            params=dict(key.variant.params) or None,
+            params=param_set(key.variant.params),
             steps=steps,
         )
     except Exception as e:  # noqa: BLE001 - a failed episode is data for the report
@@ -361,7 +391,9 @@ def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | N
             failed += 1
             write_failure(d, task, policy, sweep.seed, variant.noise, sweep.episodes, errors[0])
             continue
-        result = PolicyResult(task, policy, sweep.seed, variant.noise, results, variant.vertebrae, dict(variant.params))
+        result = PolicyResult(
+            task, policy, sweep.seed, variant.noise, results, variant.vertebrae, param_set(variant.params)
+        )
         write_result(d, result, command)
     variants = sweep.variants()
     for v in variants:
@@ -401,6 +433,10 @@ def main(args) -> int:
             from .bench import command_line, parse_params
 
             params = parse_params(args.param)
+            for flag, side in (("--plant-param", "plant"), ("--model-param", "model")):
+                extra = parse_params(getattr(args, flag[2:].replace("-", "_")), flag)
+                if extra:
+                    params[side] = extra
             sweep = Sweep(
                 tasks=[args.task],
                 policies=list(args.policy),
