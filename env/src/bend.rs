@@ -163,7 +163,11 @@ impl Parameter {
 
 /// The model of task `name` with `overrides` applied, validated (the plant of a run whose
 /// robot differs from the controllers' model; no task, so no inverse statics, is built).
-pub fn params_with(name: TaskName, vertebrae: usize, overrides: &[(Parameter, f64)]) -> Result<SpineParams, SpineError> {
+pub fn params_with(
+    name: TaskName,
+    vertebrae: usize,
+    overrides: &[(Parameter, f64)],
+) -> Result<SpineParams, SpineError> {
     let mut p = shared_task(name, vertebrae)?.params.clone();
     for &(parameter, value) in overrides {
         parameter.set(&mut p, value);
