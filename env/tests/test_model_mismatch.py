@@ -4,7 +4,6 @@ model the controllers and reference inputs are built on only, --param both."""
 import json
 
 import numpy as np
-
 from ultraspine import _core
 from ultraspine.bench import ParamSet, resolve, run_policy
 from ultraspine.cli import main
@@ -12,8 +11,24 @@ from ultraspine.cli import main
 
 def _run(tmp_path, name, *flags, policy="reference-mpc", steps="30"):
     out = tmp_path / name
-    assert main(["bench", "--task", "bend2d", "--policy", policy, "--steps", steps, "--out", str(out),
-                 "--no-progress", *flags]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--task",
+                "bend2d",
+                "--policy",
+                policy,
+                "--steps",
+                steps,
+                "--out",
+                str(out),
+                "--no-progress",
+                *flags,
+            ]
+        )
+        == 0
+    )
     r = json.loads((out / "bend2d" / f"{policy}.json").read_text())
     z = np.load(out / "bend2d" / r["trajectories"])
     return r, z
@@ -54,8 +69,13 @@ def test_a_zero_change_policy_on_a_stiffer_plant_equals_the_plant_stepped_by_han
     """The plant really is the perturbed robot: zero-change on --plant-param stiffness=2400
     visits the states a Simulator with stiffness 2400 reaches under the nominal task's
     initial rest lengths."""
-    r = run_policy("bend2d", "zero-change", steps=5, params=ParamSet(plant={"stiffness": 2400.0}),
-                   resolved=resolve("zero-change", "bend2d"))
+    r = run_policy(
+        "bend2d",
+        "zero-change",
+        steps=5,
+        params=ParamSet(plant={"stiffness": 2400.0}),
+        resolved=resolve("zero-change", "bend2d"),
+    )
     states = r.episodes[0].states
     nominal = run_policy("bend2d", "zero-change", steps=5).episodes[0].states
     assert not np.array_equal(states[1], nominal[1])
@@ -71,6 +91,21 @@ def test_bad_plant_and_model_params_are_refused_before_running(tmp_path, capsys)
         ("--model-param", "mass=1", "--model-param takes NAME=VALUE"),
         ("--plant-param", "node_mass=0", "node_mass"),
     ]:
-        assert main(["bench", "--task", "bend2d", "--policy", "zero-change", "--out", str(tmp_path / "o"),
-                     "--no-progress", flag, value]) == 2
+        assert (
+            main(
+                [
+                    "bench",
+                    "--task",
+                    "bend2d",
+                    "--policy",
+                    "zero-change",
+                    "--out",
+                    str(tmp_path / "o"),
+                    "--no-progress",
+                    flag,
+                    value,
+                ]
+            )
+            == 2
+        )
         assert message in capsys.readouterr().err
