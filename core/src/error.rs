@@ -66,11 +66,17 @@ pub enum SpineError {
         angle: f64,
     },
     /// Integration produced a non-finite or singular state; the model is unchanged.
-    #[error("the step from t = {time} s diverged ({reason}); the state was left as it was")]
+    ///
+    /// Match on `cause` to tell the kinds apart. `reason` is `cause.to_string()`, kept so that
+    /// code written against the former `Diverged { time, reason }` still compiles; do not
+    /// parse it.
+    #[error("the step from t = {time} s diverged ({cause}); the state was left as it was")]
     Diverged {
         /// Time at the start of the failed step.
         time: f64,
-        /// What went wrong.
+        /// What went wrong, typed.
+        cause: DivergenceCause,
+        /// The same as `cause.to_string()` (kept for compatibility; prefer `cause`).
         reason: String,
     },
     /// The inverse statics has no solution with every tension at least the minimum.
@@ -83,4 +89,39 @@ pub enum SpineError {
         /// The solver's status.
         status: String,
     },
+}
+
+/// Why a step diverged: what the state it produced failed (see [`SpineError::Diverged`]).
+/// The messages are those of the matching state errors ([`SpineError::NonFiniteState`],
+/// [`SpineError::EulerSingularity`]).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DivergenceCause {
+    /// A state entry became NaN or infinite.
+    #[error("state entry {index} is not finite: {value}")]
+    NonFinite {
+        /// State index (0-based).
+        index: usize,
+        /// The value reached.
+        value: f64,
+    },
+    /// A 3D vertebra's bending angle G reached (the margin of) the Euler singularity.
+    #[error(
+        "vertebra {vertebra} is at the Euler-angle singularity: G = {angle} rad (|G| must stay below π/2 − margin)"
+    )]
+    EulerSingularity {
+        /// Moving vertebra (1-based, bottom first).
+        vertebra: usize,
+        /// Its G angle.
+        angle: f64,
+    },
+}
+
+impl From<DivergenceCause> for SpineError {
+    /// The state error of the same kind (what [`crate::SpineModel::check_state`] reports).
+    fn from(cause: DivergenceCause) -> Self {
+        match cause {
+            DivergenceCause::NonFinite { index, value } => SpineError::NonFiniteState { index, value },
+            DivergenceCause::EulerSingularity { vertebra, angle } => SpineError::EulerSingularity { vertebra, angle },
+        }
+    }
 }

@@ -17,11 +17,13 @@
 //!   ([`bending_reference`]) and tasks ([`Task`]).
 //!
 //! Units: SI throughout (m, kg, s, rad, N). State per moving vertebra: 2D `[x, z, θ, ẋ, ż, θ̇]`,
-//! 3D `[x y z T G P ẋ ẏ ż Ṫ Ġ Ṗ]`, bottom vertebra first. Input: every cable's rest length, m.
+//! 3D `[x y z T G P ẋ ẏ ż Ṫ Ġ Ṗ]`, bottom vertebra first ([`StateLayout`] says where
+//! each quantity sits). Input: every cable's rest length, m.
 
 mod error;
 mod integrator;
 mod jacobian;
+mod layout;
 mod model;
 mod noise;
 mod params;
@@ -31,8 +33,9 @@ mod sim;
 mod statics;
 mod task;
 
-pub use error::SpineError;
+pub use error::{DivergenceCause, SpineError};
 pub use jacobian::Linearization;
+pub use layout::StateLayout;
 pub use model::{MAX_CABLES, MAX_STATES, SpineModel};
 pub use noise::Disturbance;
 pub use params::{

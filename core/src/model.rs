@@ -12,7 +12,8 @@
 
 use arrayvec::ArrayVec;
 
-use crate::error::SpineError;
+use crate::error::{DivergenceCause, SpineError};
+use crate::layout::StateLayout;
 use crate::params::{CableKind, CableSpec, MAX_NODES, MAX_VERTEBRAE, ModelKind, NodeRef, SpineParams, Variant};
 use crate::scalar::Real;
 
@@ -210,7 +211,9 @@ pub struct SpineModel {
     second_moment: [[f64; 3]; 3],
     /// Which axis each translational coordinate moves along (2D: x, z; 3D: x, y, z).
     axes: &'static [usize],
-    /// Degrees of freedom per moving body.
+    /// Where each quantity sits in the state.
+    layout: StateLayout,
+    /// Degrees of freedom per moving body (`layout.dof_per_vertebra()`, kept at hand).
     dof: usize,
     /// Whether the node table's first moment vanishes (translation and rotation decouple).
     decoupled: bool,
@@ -241,10 +244,12 @@ impl SpineModel {
                 }
             }
         }
-        let (axes, dof): (&'static [usize], usize) = match params.model {
-            ModelKind::Spine2d => (&[0, 2], 3),
-            ModelKind::Spine3d => (&[0, 1, 2], 6),
+        let layout = StateLayout::of(&params);
+        let axes: &'static [usize] = match params.model {
+            ModelKind::Spine2d => &[0, 2],
+            ModelKind::Spine3d => &[0, 1, 2],
         };
+        let dof = layout.dof_per_vertebra();
         debug_assert!(nodes.len() <= MAX_NODES);
         let decoupled = first_moment.iter().all(|&v| v == 0.0);
         Ok(Self {
@@ -253,6 +258,7 @@ impl SpineModel {
             first_moment,
             second_moment,
             axes,
+            layout,
             dof,
             decoupled,
         })
@@ -272,7 +278,12 @@ impl SpineModel {
     }
     /// State length.
     pub fn n_states(&self) -> usize {
-        2 * self.dof * self.params.vertebrae
+        self.layout.state_len()
+    }
+    /// Where each quantity (positions, angles, height, bending angle, their rates) sits in
+    /// the state.
+    pub fn layout(&self) -> StateLayout {
+        self.layout
     }
     /// Cable count (= input length).
     pub fn n_cables(&self) -> usize {
@@ -288,8 +299,7 @@ impl SpineModel {
     pub fn rest_state(&self) -> Vec<f64> {
         let mut x = vec![0.0; self.n_states()];
         for b in 0..self.n_bodies() {
-            let z_index = if self.dof == 3 { 1 } else { 2 };
-            x[2 * self.dof * b + z_index] = 0.1 * (b + 1) as f64;
+            x[self.layout.height(b)] = 0.1 * (b + 1) as f64;
         }
         x
     }
@@ -303,16 +313,22 @@ impl SpineModel {
                 got: x.len(),
             });
         }
+        self.state_fault(x).map_err(SpineError::from)
+    }
+
+    /// The finiteness and singularity part of [`Self::check_state`], for a state of the
+    /// right length: what makes a step diverge.
+    pub(crate) fn state_fault(&self, x: &[f64]) -> Result<(), DivergenceCause> {
         if let Some((index, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(SpineError::NonFiniteState { index, value });
+            return Err(DivergenceCause::NonFinite { index, value });
         }
-        if self.dof == 6 {
+        if self.params.model == ModelKind::Spine3d {
             let limit = std::f64::consts::FRAC_PI_2 - self.params.euler_margin;
             for b in 0..self.n_bodies() {
-                let g = x[12 * b + 4];
+                let g = x[self.layout.bend_angle(b)];
                 // Compare the cosine, not the angle: G and G + 2π are the same singularity.
                 if g.cos().abs() <= limit.cos() {
-                    return Err(SpineError::EulerSingularity {
+                    return Err(DivergenceCause::EulerSingularity {
                         vertebra: b + 1,
                         angle: g,
                     });
@@ -350,8 +366,7 @@ impl SpineModel {
         let n = self.n_bodies();
         let d = self.dof;
         for b in 0..n {
-            let off = 2 * d * b;
-            let (q, qd) = (&x[off..off + d], &x[off + d..off + 2 * d]);
+            let (q, qd) = (&x[self.layout.coordinates(b)], &x[self.layout.velocities(b)]);
             if shift_for_legacy_tension && b + 1 < n {
                 // §3.3 pre-processing: coordinates of every vertebra but the top one with
                 // |value| < 1e-8 are raised by 1e-6 before lengths and rates are computed.
@@ -651,10 +666,10 @@ impl SpineModel {
     fn write_derivative<S: Real>(&self, x: &[S], qdd: &[S], xdot: &mut [S]) {
         let d = self.dof;
         for b in 0..self.n_bodies() {
-            let off = 2 * d * b;
+            let (q, qd) = (self.layout.coordinates(b).start, self.layout.velocities(b).start);
             for i in 0..d {
-                xdot[off + i] = x[off + d + i];
-                xdot[off + d + i] = qdd[b * d + i];
+                xdot[q + i] = x[qd + i];
+                xdot[qd + i] = qdd[b * d + i];
             }
         }
     }

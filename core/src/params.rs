@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::SpineError;
+use crate::layout::StateLayout;
 
 /// Which model family.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -304,15 +305,17 @@ impl SpineParams {
 
     /// Degrees of freedom of one moving vertebra: 3 (planar) or 6.
     pub fn dof_per_body(&self) -> usize {
-        match self.model {
-            ModelKind::Spine2d => 3,
-            ModelKind::Spine3d => 6,
-        }
+        self.layout().dof_per_vertebra()
     }
 
     /// Length of the state vector: `2 · dof · n`.
     pub fn n_states(&self) -> usize {
-        2 * self.dof_per_body() * self.vertebrae
+        self.layout().state_len()
+    }
+
+    /// Where each quantity sits in the state vector of this spine.
+    pub fn layout(&self) -> StateLayout {
+        StateLayout::of(self)
     }
 
     /// Number of cables (= inputs).

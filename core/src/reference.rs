@@ -4,6 +4,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
+use crate::layout::StateLayout;
 use crate::params::ModelKind;
 
 /// Timing of a bending reference.
@@ -79,16 +80,22 @@ fn min_jerk(t: f64, duration: f64) -> (f64, f64) {
 /// The bending reference for `model` with `n` moving vertebrae (2D: n = 1; its vertebra
 /// follows the bottom vertebra's arc of the three-vertebra spine, to −π/16).
 pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Reference {
+    let layout = StateLayout::new(model, n);
     match (model, timing) {
         (ModelKind::Spine2d, Timing::Paper) => {
             let dt = 1e-5;
             let beta = linspace(final_bend_angle(1, 3), 404);
+            // The single vertebra's coordinates [x, z, θ] along the arc.
             let pos: Vec<[f64; 3]> = beta.iter().map(|&b| [0.1 * b.sin(), 0.1 * b.cos(), -b]).collect();
             let states = (0..pos.len())
                 .map(|k| {
                     let (a, b) = if k + 1 < pos.len() { (k, k + 1) } else { (k - 1, k) };
-                    let v: Vec<f64> = (0..3).map(|i| (pos[b][i] - pos[a][i]) / dt).collect();
-                    vec![pos[k][0], pos[k][1], pos[k][2], v[0], v[1], v[2]]
+                    let mut x = vec![0.0; layout.state_len()];
+                    for (i, q) in layout.coordinates(0).enumerate() {
+                        x[q] = pos[k][i];
+                        x[layout.rate_of(q)] = (pos[b][i] - pos[a][i]) / dt;
+                    }
+                    x
                 })
                 .collect();
             Reference { dt, states }
@@ -99,14 +106,14 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
                 .map(|t| {
                     let (s, ds) = min_jerk(t, DEFAULT_BEND_DURATION);
                     let (b, db) = (bf * s, bf * ds);
-                    vec![
-                        0.1 * b.sin(),
-                        0.1 * b.cos(),
-                        -b,
-                        0.1 * b.cos() * db,
-                        -0.1 * b.sin() * db,
-                        -db,
-                    ]
+                    let mut x = vec![0.0; layout.state_len()];
+                    x[layout.x_position(0)] = 0.1 * b.sin();
+                    x[layout.height(0)] = 0.1 * b.cos();
+                    x[layout.bend_angle(0)] = -b;
+                    x[layout.rate_of(layout.x_position(0))] = 0.1 * b.cos() * db;
+                    x[layout.height_rate(0)] = -0.1 * b.sin() * db;
+                    x[layout.bend_angle_rate(0)] = -db;
+                    x
                 })
                 .collect();
             Reference {
@@ -118,12 +125,12 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
             let dt = 1e-3;
             let betas: Vec<Vec<f64>> = (1..=n).map(|i| linspace(final_bend_angle(i, n), 80)).collect();
             let pose = |k: usize| {
-                let mut x = vec![0.0; 12 * n];
+                let mut x = vec![0.0; layout.state_len()];
                 for i in 0..n {
                     let (r, b) = (0.1 * (i + 1) as f64, betas[i][k]);
-                    x[12 * i] = r * b.sin();
-                    x[12 * i + 2] = r * b.cos();
-                    x[12 * i + 4] = b;
+                    x[layout.x_position(i)] = r * b.sin();
+                    x[layout.height(i)] = r * b.cos();
+                    x[layout.bend_angle(i)] = b;
                 }
                 x
             };
@@ -136,8 +143,8 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
                     let (a, b) = if k + 1 < 80 { (k, k + 1) } else { (k - 1, k) };
                     let mut x = poses[k].clone();
                     for i in 0..n {
-                        for j in 0..6 {
-                            x[12 * i + 6 + j] = (poses[b][12 * i + j] - poses[a][12 * i + j]) / dt;
+                        for q in layout.coordinates(i) {
+                            x[layout.rate_of(q)] = (poses[b][q] - poses[a][q]) / dt;
                         }
                     }
                     x
@@ -149,16 +156,16 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
             let states = default_times()
                 .map(|t| {
                     let (s, ds) = min_jerk(t, DEFAULT_BEND_DURATION);
-                    let mut x = vec![0.0; 12 * n];
+                    let mut x = vec![0.0; layout.state_len()];
                     for i in 0..n {
                         let bf = final_bend_angle(i + 1, n);
                         let (r, b, db) = (0.1 * (i + 1) as f64, bf * s, bf * ds);
-                        x[12 * i] = r * b.sin();
-                        x[12 * i + 2] = r * b.cos();
-                        x[12 * i + 4] = b;
-                        x[12 * i + 6] = r * b.cos() * db;
-                        x[12 * i + 8] = -r * b.sin() * db;
-                        x[12 * i + 10] = db;
+                        x[layout.x_position(i)] = r * b.sin();
+                        x[layout.height(i)] = r * b.cos();
+                        x[layout.bend_angle(i)] = b;
+                        x[layout.rate_of(layout.x_position(i))] = r * b.cos() * db;
+                        x[layout.height_rate(i)] = -r * b.sin() * db;
+                        x[layout.bend_angle_rate(i)] = db;
                     }
                     x
                 })

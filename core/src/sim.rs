@@ -102,10 +102,11 @@ impl Spine {
             {
                 d.apply(&mut x, self.model.dof());
             }
-            if let Err(e) = self.model.check_state(&x) {
+            if let Err(cause) = self.model.state_fault(&x) {
                 return Err(SpineError::Diverged {
                     time: self.time(),
-                    reason: e.to_string(),
+                    reason: cause.to_string(),
+                    cause,
                 });
             }
         }

@@ -75,9 +75,7 @@ impl SpineModel {
         let nc = self.n_cables();
         let mut x0 = x.to_vec();
         for b in 0..n {
-            for i in 0..d {
-                x0[2 * d * b + d + i] = 0.0;
-            }
+            x0[self.layout().velocities(b)].fill(0.0);
         }
         let mut g_mat = DMatrix::zeros(d * n, nc);
         // Column c: the generalised force of a unit tension in cable c, from the geometry.
@@ -126,8 +124,8 @@ impl SpineModel {
         for (i, v) in x.iter().enumerate() {
             xd[i] = Dual::cst(*v);
         }
-        for i in 0..d {
-            xd[2 * d * b + i] = Dual::seeded(x[2 * d * b + i], i);
+        for (i, k) in self.layout().coordinates(b).enumerate() {
+            xd[k] = Dual::seeded(x[k], i);
         }
         let positions = self.node_positions_generic(&xd[..x.len()], b + 1, t);
         let mut q = [0.0; 6];

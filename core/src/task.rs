@@ -194,9 +194,9 @@ impl Task {
         let mut initial_state = reference.states[0].clone();
         if name.model() == ModelKind::Spine3d && name.timing() == Timing::Paper {
             // The original 3D runs started at rest at the first reference pose.
-            let d = model.dof();
-            for b in 0..model.n_bodies() {
-                initial_state[2 * d * b + d..2 * d * (b + 1)].fill(0.0);
+            let layout = model.layout();
+            for b in 0..layout.vertebrae() {
+                initial_state[layout.velocities(b)].fill(0.0);
             }
         }
         let initial_rest_lengths = if name == TaskName::Bend3dLegacy {

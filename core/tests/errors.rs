@@ -111,7 +111,42 @@ fn a_diverging_step_is_an_error_and_leaves_the_state() {
         }
     }
     let e = failed.expect("the run should diverge");
-    assert!(matches!(e, SpineError::Diverged { .. }), "{e}");
+    let SpineError::Diverged { cause, reason, .. } = &e else {
+        panic!("expected Diverged, got {e}");
+    };
+    assert!(matches!(cause, DivergenceCause::NonFinite { .. }), "{e}");
+    assert_eq!(reason, &cause.to_string());
+    assert!(e.to_string().contains(&cause.to_string()), "{e}");
+}
+
+#[test]
+fn a_step_onto_the_euler_singularity_diverges_with_that_cause() {
+    // Forward Euler moves G by h·Ġ in one step: from 1 rad onto π/2, every entry finite.
+    let params = SpineParams {
+        integrator: Integrator::Euler,
+        ..SpineParams::spine3d(3)
+    };
+    let h = params.internal_step;
+    let mut spine = Spine::new(params).unwrap();
+    let layout = spine.model().layout();
+    let mut x = spine.state().to_vec();
+    x[layout.bend_angle(1)] = 1.0;
+    x[layout.bend_angle_rate(1)] = (std::f64::consts::FRAC_PI_2 - 1.0) / h;
+    spine.set_state(&x).unwrap();
+    let u = spine.params().nominal_rest_lengths();
+    let e = spine.step(&u).unwrap_err();
+    assert_eq!(spine.state(), &x[..]);
+    let SpineError::Diverged { cause, reason, .. } = &e else {
+        panic!("expected Diverged, got {e}");
+    };
+    assert!(
+        matches!(cause, DivergenceCause::EulerSingularity { vertebra: 2, .. }),
+        "{e}"
+    );
+    assert_eq!(reason, &cause.to_string());
+    // The message is that of the state error of the same kind.
+    assert_eq!(cause.to_string(), SpineError::from(cause.clone()).to_string());
+    assert!(e.to_string().contains("singularity"), "{e}");
 }
 
 #[test]
