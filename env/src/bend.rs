@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use serde::{Deserialize, Serialize};
-use ultraspine_core::{ModelKind, Spine, SpineError, SpineParams, Task, TaskName};
+use ultraspine_core::{DivergenceCause, ModelKind, Spine, SpineError, SpineParams, Task, TaskName};
 
 /// Limits of the state part of the observation box: positions (m), angles (rad), velocities
 /// (m/s, rad/s). A state outside them ends the episode (`out_of_bounds`).
@@ -644,9 +644,10 @@ impl BendTask {
         self.elapsed += 1;
         let mut reason = match self.spine.control_step(u) {
             Ok(()) => None,
-            Err(SpineError::Diverged { reason, .. }) if reason.contains("singularity") => {
-                Some(Termination::EulerSingularity)
-            }
+            Err(SpineError::Diverged {
+                cause: DivergenceCause::EulerSingularity { .. },
+                ..
+            }) => Some(Termination::EulerSingularity),
             Err(_) => Some(Termination::NonFiniteState),
         };
         let x = self.spine.state();

@@ -181,3 +181,21 @@ def test_paper_timings_run_their_whole_episode():
             assert not term, info
             assert env.observation_space.contains(obs)
         assert trunc
+
+
+def test_reaching_the_euler_singularity_terminates_with_its_reason():
+    """A vertebra turned onto |G| = π/2 within one control step: the core refuses the step
+    with its typed cause, and the episode ends as `euler_singularity` (not as a non-finite
+    state), the state left as it was."""
+    env = gym.make("ultraspine/Bend3D-v0", vertebrae=1, action_mode="metres").unwrapped
+    x0 = env._initial_state.copy()
+    layout_g, layout_g_rate = 4, 10  # the 3D block [x y z T G P ẋ ẏ ż Ṫ Ġ Ṗ]
+    # Against the cables' pull, 20 rad/s from 1.2 mrad short of π/2 ends the control step
+    # inside the 1e-3 rad margin (19 to 22 rad/s do; slower stops short, faster jumps over).
+    x0[layout_g], x0[layout_g_rate] = np.pi / 2 - 1.2e-3, 20.0
+    env.reset(seed=0, options={"initial_state": x0})
+    before = env.state
+    _, reward, terminated, truncated, info = env.step(env.rest_lengths())
+    assert terminated and not truncated
+    assert info["termination_reason"] == "euler_singularity"
+    np.testing.assert_array_equal(env.state, before)
