@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use serde::{Deserialize, Serialize};
-use ultraspine_core::{DivergenceCause, ModelKind, Spine, SpineError, SpineParams, Task, TaskName};
+use ultraspine_core::{DivergenceCause, ModelKind, Spine, SpineError, SpineParams, StateLayout, Task, TaskName};
 
 /// Limits of the state part of the observation box: positions (m), angles (rad), velocities
 /// (m/s, rad/s). A state outside them ends the episode (`out_of_bounds`).
@@ -122,8 +122,6 @@ pub struct Setup {
     pub n_states: usize,
     /// Cable count.
     pub n_cables: usize,
-    /// Degrees of freedom per vertebra.
-    pub dof: usize,
     /// Moving vertebrae.
     pub n_bodies: usize,
     /// Observation length.
@@ -292,13 +290,13 @@ impl Setup {
             // The physical variant refuses rest lengths <= 0: keep a millimetre.
             low[j] = low[j].max(1e-3);
         }
-        let dof = task.params.dof_per_body();
+        let layout = task.params.layout();
         let obs_dim = n_states * (1 + config.lookahead.len()) + n_cables * (1 + config.input_lookahead.len());
-        let mut limits = state_limits(n_states, dof);
+        let mut limits = state_limits(&layout);
         // Fast references (the paper timings turn at up to 49 rad/s) widen the velocity limits
         // to twice the reference's largest value.
         for (i, lim) in limits.iter_mut().enumerate() {
-            if i % (2 * dof) >= dof {
+            if layout.is_velocity(i) {
                 let peak = task.reference.states.iter().map(|x| x[i].abs()).fold(0.0, f64::max);
                 *lim = lim.max(2.0 * peak);
             }
@@ -312,7 +310,6 @@ impl Setup {
             high,
             n_states,
             n_cables,
-            dof,
             obs_dim,
         }
     }
@@ -461,26 +458,20 @@ impl Setup {
             out[at + j] = prev_action[j] as f32;
         }
     }
-
-    /// Index of the bending angle within a vertebra's block (2D θ, 3D G).
-    fn angle_index(&self) -> usize {
-        if self.dof == 3 { 2 } else { 4 }
-    }
 }
 
-fn state_limits(n_states: usize, d: usize) -> Vec<f64> {
-    (0..n_states)
-        .map(|i| {
-            let k = i % (2 * d);
-            if k >= d {
-                VELOCITY_LIMIT
-            } else if (d == 3 && k < 2) || (d == 6 && k < 3) {
-                POSITION_LIMIT
-            } else {
-                ANGLE_LIMIT
-            }
-        })
-        .collect()
+/// |limit| of every state entry of `layout`: positions, angles, velocities.
+fn state_limits(layout: &StateLayout) -> Vec<f64> {
+    let mut limits = vec![VELOCITY_LIMIT; layout.state_len()];
+    for b in 0..layout.vertebrae() {
+        for i in layout.positions(b) {
+            limits[i] = POSITION_LIMIT;
+        }
+        for i in layout.angles(b) {
+            limits[i] = ANGLE_LIMIT;
+        }
+    }
+    limits
 }
 
 /// A bad action entry (NaN or infinite).
@@ -681,18 +672,17 @@ impl BendTask {
     pub fn errors(&self) -> (f64, f64, f64, f64) {
         let x = self.spine.state();
         let reference = self.setup.task.reference.state(self.k);
-        let d = self.setup.dof;
-        let ai = self.setup.angle_index();
+        let layout = self.setup.task.params.layout();
         let n = self.setup.n_bodies;
         let (mut pos, mut ang, mut top_pos, mut top_ang) = (0.0, 0.0, 0.0, 0.0);
         for b in 0..n {
-            let off = 2 * d * b;
-            let np = if d == 3 { 2 } else { 3 };
-            let p: f64 = (0..np)
-                .map(|i| (x[off + i] - reference[off + i]).powi(2))
+            let p: f64 = layout
+                .positions(b)
+                .map(|i| (x[i] - reference[i]).powi(2))
                 .sum::<f64>()
                 .sqrt();
-            let a = (x[off + ai] - reference[off + ai]).abs();
+            let ai = layout.bend_angle(b);
+            let a = (x[ai] - reference[ai]).abs();
             pos += p;
             ang += a;
             top_pos = p;

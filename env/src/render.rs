@@ -74,7 +74,6 @@ fn tension_colour(t: f64) -> [u8; 3] {
 pub fn render(task: &BendTask, width: usize, height: usize) -> Vec<u8> {
     let setup = task.setup();
     let n = setup.n_bodies;
-    let d = setup.dof;
     let mut cv = Canvas::new(width, height);
     // World window: z from below the fixed vertebra to above the top one, x centred so the
     // (negative-x) bend stays in view; equal scales on both axes.
@@ -101,10 +100,10 @@ pub fn render(task: &BendTask, width: usize, height: usize) -> Vec<u8> {
     );
 
     // Reference paths of the vertebra centres.
-    let (zi, xi) = if d == 3 { (1, 0) } else { (2, 0) };
+    let layout = setup.task.params.layout();
     let reference = &setup.task.reference;
     for b in 0..n {
-        let off = 2 * d * b;
+        let (xi, zi) = (layout.x_position(b), layout.height(b));
         let mut prev: Option<(f64, f64)> = None;
         let stride = (reference.len() / 200).max(1);
         for k in (0..reference.len())
@@ -112,14 +111,14 @@ pub fn render(task: &BendTask, width: usize, height: usize) -> Vec<u8> {
             .chain(std::iter::once(reference.len() - 1))
         {
             let s = reference.state(k);
-            let p = to_px(s[off + xi], s[off + zi]);
+            let p = to_px(s[xi], s[zi]);
             if let Some(q) = prev {
                 cv.line(q, p, 0.6 * unit, [150, 200, 150]);
             }
             prev = Some(p);
         }
         let s = reference.state(task.step_index());
-        let p = to_px(s[off + xi], s[off + zi]);
+        let p = to_px(s[xi], s[zi]);
         cv.disc(p.0, p.1, 3.0 * unit, [0, 170, 0]);
     }
 
