@@ -345,8 +345,8 @@ fn bad_values_are_refused_with_a_message_and_the_state_unchanged() {
     assert_eq!(f.set_f64(&[999_999], &[0.0]), 3);
     assert!(f.last_message().contains("999999"));
     let mut v = [0.0];
-    // SAFETY: valid pointers.
     assert_eq!(
+        // SAFETY: valid pointers.
         unsafe { fmi3GetFloat64(f.handle, [77_777u32].as_ptr(), 1, v.as_mut_ptr(), 1) },
         3
     );

@@ -373,8 +373,8 @@ fn a_communication_step_needing_too_many_internal_steps_is_refused() {
 fn a_step_past_a_defined_stop_time_is_an_error() {
     let m = ModelId::Spine2D;
     let mut f = Fmu3::new(m);
-    // SAFETY: live handle.
     assert_eq!(
+        // SAFETY: live handle.
         unsafe { fmi3EnterInitializationMode(f.handle, false, 0.0, 0.0, true, 0.05) },
         0
     );

@@ -14,6 +14,7 @@ pub type Log = Mutex<Vec<(i32, String)>>;
 pub unsafe extern "C" fn log_cb(env: *mut c_void, status: i32, _category: *const c_char, message: *const c_char) {
     // SAFETY: env is the Box<Log> of the harness; message is NUL-terminated.
     let log = unsafe { &*(env as *const Log) };
+    // SAFETY: the FMU passes a NUL-terminated message that lives for the call.
     let msg = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();
     log.lock().unwrap().push((status, msg));
 }
