@@ -188,12 +188,12 @@ impl Policy for ObservingPolicy {
 
 /// The policy behind a `policy` argument: a built-in name, `plugin:PATH`, or a policy that
 /// observes like the environments (a Python object or an `MlpPolicy`).
-enum AnyPolicy {
+enum EpisodePolicy {
     Native(Box<dyn Policy>),
     Observing(Box<ObservingPolicy>),
 }
 
-impl AnyPolicy {
+impl EpisodePolicy {
     fn policy(&mut self) -> &mut dyn Policy {
         match self {
             Self::Native(p) => p.as_mut(),
@@ -207,14 +207,16 @@ fn resolve(
     task: &Arc<Task>,
     observer: Option<PyRef<'_, PyBendTask>>,
     name: Option<String>,
-) -> PyResult<AnyPolicy> {
+) -> PyResult<EpisodePolicy> {
     if let Ok(spec) = policy.cast::<PyString>() {
         let spec = spec.to_str()?;
         if let Some(path) = spec.strip_prefix("plugin:") {
             let p = PluginPolicy::load(std::path::Path::new(path), task).map_err(plugin_to_py)?;
-            return Ok(AnyPolicy::Native(Box::new(p)));
+            return Ok(EpisodePolicy::Native(Box::new(p)));
         }
-        return Ok(AnyPolicy::Native(policy_by_name(spec, task).map_err(control_to_py)?));
+        return Ok(EpisodePolicy::Native(
+            policy_by_name(spec, task).map_err(control_to_py)?,
+        ));
     }
     let mlp = policy.cast::<PyMlpPolicy>().ok().map(|p| p.get());
     if mlp.is_none() {
@@ -261,7 +263,9 @@ fn resolve(
         ),
     };
     let name = name.unwrap_or(default_name);
-    Ok(AnyPolicy::Observing(Box::new(ObservingPolicy::new(actor, name, setup))))
+    Ok(EpisodePolicy::Observing(Box::new(ObservingPolicy::new(
+        actor, name, setup,
+    ))))
 }
 
 /// Raise the Python exception behind a failed episode, with a note saying where it happened.
@@ -379,8 +383,8 @@ pub fn run_episode<'py>(
         (r, any)
     });
     let (stored, clipped) = match &mut any {
-        AnyPolicy::Observing(p) => (p.error.take(), p.clipped),
-        AnyPolicy::Native(_) => (None, 0),
+        EpisodePolicy::Observing(p) => (p.error.take(), p.clipped),
+        EpisodePolicy::Native(_) => (None, 0),
     };
     let episode = result.map_err(|e| episode_error(py, e, hook_error.or(stored)))?;
     let t = episode.inputs.len();

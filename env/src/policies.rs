@@ -75,7 +75,7 @@ fn action_to_py<'py>(py: Python<'py>, action: Action) -> PyResult<(Bound<'py, Py
     Ok((action.rest_lengths.into_pyarray(py), d))
 }
 
-enum Any {
+enum BuiltinPolicy {
     Reference(Box<ReferenceMpc>),
     Smoothing(Box<SmoothingMpc>),
     Feedforward(Feedforward),
@@ -83,7 +83,7 @@ enum Any {
     Plugin(Box<PluginPolicy>),
 }
 
-impl Any {
+impl BuiltinPolicy {
     fn policy(&mut self) -> &mut dyn Policy {
         match self {
             Self::Reference(p) => p.as_mut(),
@@ -109,7 +109,7 @@ impl Any {
 #[pyclass(name = "Controller", module = "ultraspine._core")]
 pub struct Controller {
     task: Arc<Task>,
-    inner: Any,
+    inner: BuiltinPolicy,
     config: Option<ResolvedConfig>,
 }
 
@@ -172,16 +172,16 @@ impl Controller {
         };
         let inner = match (base.as_str(), resolved.clone()) {
             ("reference-mpc", Some(ResolvedConfig::Reference(c))) => {
-                Any::Reference(Box::new(ReferenceMpc::new(&task, c).map_err(control_to_py)?))
+                BuiltinPolicy::Reference(Box::new(ReferenceMpc::new(&task, c).map_err(control_to_py)?))
             }
             ("smoothing-mpc", Some(ResolvedConfig::Smoothing(c))) => {
-                Any::Smoothing(Box::new(SmoothingMpc::new(&task, c).map_err(control_to_py)?))
+                BuiltinPolicy::Smoothing(Box::new(SmoothingMpc::new(&task, c).map_err(control_to_py)?))
             }
-            ("feedforward", _) => Any::Feedforward(Feedforward::new(&task)),
-            ("zero-change", _) => Any::ZeroChange(ZeroChange::new(&task)),
+            ("feedforward", _) => BuiltinPolicy::Feedforward(Feedforward::new(&task)),
+            ("zero-change", _) => BuiltinPolicy::ZeroChange(ZeroChange::new(&task)),
             (plugin, _) if plugin.starts_with("plugin:") => {
                 let path = std::path::Path::new(&plugin["plugin:".len()..]);
-                Any::Plugin(Box::new(PluginPolicy::load(path, &task).map_err(plugin_to_py)?))
+                BuiltinPolicy::Plugin(Box::new(PluginPolicy::load(path, &task).map_err(plugin_to_py)?))
             }
             (other, _) => {
                 return Err(control_to_py(ControlError::UnknownPolicy(other.to_string())));
@@ -297,7 +297,7 @@ impl Controller {
     /// The reference MPC inside, or a ValueError naming `method`.
     fn reference_mpc(&mut self, method: &str) -> PyResult<&mut ReferenceMpc> {
         match &mut self.inner {
-            Any::Reference(p) => Ok(p.as_mut()),
+            BuiltinPolicy::Reference(p) => Ok(p.as_mut()),
             other => Err(value_error(format!(
                 "{method} needs the `reference-mpc` controller, this one is `{}`",
                 other.policy().name()

@@ -24,4 +24,4 @@ pub mod vars;
 pub mod xml;
 
 pub use instance::{FmuError, Instance, Status};
-pub use vars::{Kind, ModelId, Variable, variables};
+pub use vars::{ModelId, Variable, VariableId, variables};

@@ -2,7 +2,7 @@
 //! causality, variability, type, unit and start value. The model descriptions in
 //! `modelDescription/` are generated from it (`cargo run -p xtask -- xml`) and a test parses
 //! them back and compares them with it; the FMI layer decodes value references with
-//! [`Kind::from_vr`], the inverse of [`Kind::vr`].
+//! [`VariableId::from_vr`], the inverse of [`VariableId::vr`].
 
 use ultraspine_core::{Integrator, SpineModel, SpineParams, StaticsOptions, Variant};
 
@@ -149,7 +149,7 @@ impl ModelId {
 
 /// What a value reference designates. Indices are 0-based here; names are 1-based.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
+pub enum VariableId {
     /// `time`, the independent variable.
     Time,
     /// `stiffness`, N/m (tunable).
@@ -254,7 +254,7 @@ pub struct Variable {
     /// Value reference.
     pub vr: u32,
     /// What it designates.
-    pub kind: Kind,
+    pub kind: VariableId,
     /// Causality.
     pub causality: Causality,
     /// Variability.
@@ -319,56 +319,56 @@ const B_LENGTH: u32 = 4000;
 const B_INITIAL: u32 = 5000;
 const B_DERIVATIVE: u32 = 6000;
 
-impl Kind {
+impl VariableId {
     /// The value reference.
     pub fn vr(self) -> u32 {
         match self {
-            Kind::Time => 0,
-            Kind::Stiffness => VR_STIFFNESS,
-            Kind::Damping => VR_DAMPING,
-            Kind::Gravity => VR_GRAVITY,
-            Kind::NodeMass => VR_NODE_MASS,
-            Kind::InternalStep => VR_INTERNAL_STEP,
-            Kind::Variant => VR_VARIANT,
-            Kind::Integrator => VR_INTEGRATOR,
-            Kind::NoiseSeed => VR_NOISE_SEED,
-            Kind::Noise => VR_NOISE,
-            Kind::MaxSteps => VR_MAX_STEPS,
-            Kind::RestLength(j) => B_REST + j as u32,
-            Kind::State(i) => B_STATE + i as u32,
-            Kind::Tension(j) => B_TENSION + j as u32,
-            Kind::CableLength(j) => B_LENGTH + j as u32,
-            Kind::InitialState(i) => B_INITIAL + i as u32,
-            Kind::Derivative(i) => B_DERIVATIVE + i as u32,
+            VariableId::Time => 0,
+            VariableId::Stiffness => VR_STIFFNESS,
+            VariableId::Damping => VR_DAMPING,
+            VariableId::Gravity => VR_GRAVITY,
+            VariableId::NodeMass => VR_NODE_MASS,
+            VariableId::InternalStep => VR_INTERNAL_STEP,
+            VariableId::Variant => VR_VARIANT,
+            VariableId::Integrator => VR_INTEGRATOR,
+            VariableId::NoiseSeed => VR_NOISE_SEED,
+            VariableId::Noise => VR_NOISE,
+            VariableId::MaxSteps => VR_MAX_STEPS,
+            VariableId::RestLength(j) => B_REST + j as u32,
+            VariableId::State(i) => B_STATE + i as u32,
+            VariableId::Tension(j) => B_TENSION + j as u32,
+            VariableId::CableLength(j) => B_LENGTH + j as u32,
+            VariableId::InitialState(i) => B_INITIAL + i as u32,
+            VariableId::Derivative(i) => B_DERIVATIVE + i as u32,
         }
     }
 
     /// Decode a value reference of `model` (None if it designates nothing).
     #[inline]
-    pub fn from_vr(model: ModelId, vr: u32, n_states: usize, n_cables: usize) -> Option<Kind> {
+    pub fn from_vr(model: ModelId, vr: u32, n_states: usize, n_cables: usize) -> Option<VariableId> {
         let _ = model;
         let (block, idx) = (vr / BLOCK * BLOCK, (vr % BLOCK) as usize);
         Some(match block {
             0 => match vr {
-                0 => Kind::Time,
-                VR_STIFFNESS => Kind::Stiffness,
-                VR_DAMPING => Kind::Damping,
-                VR_GRAVITY => Kind::Gravity,
-                VR_NODE_MASS => Kind::NodeMass,
-                VR_INTERNAL_STEP => Kind::InternalStep,
-                VR_VARIANT => Kind::Variant,
-                VR_INTEGRATOR => Kind::Integrator,
-                VR_NOISE_SEED => Kind::NoiseSeed,
-                VR_NOISE => Kind::Noise,
-                VR_MAX_STEPS => Kind::MaxSteps,
+                0 => VariableId::Time,
+                VR_STIFFNESS => VariableId::Stiffness,
+                VR_DAMPING => VariableId::Damping,
+                VR_GRAVITY => VariableId::Gravity,
+                VR_NODE_MASS => VariableId::NodeMass,
+                VR_INTERNAL_STEP => VariableId::InternalStep,
+                VR_VARIANT => VariableId::Variant,
+                VR_INTEGRATOR => VariableId::Integrator,
+                VR_NOISE_SEED => VariableId::NoiseSeed,
+                VR_NOISE => VariableId::Noise,
+                VR_MAX_STEPS => VariableId::MaxSteps,
                 _ => return None,
             },
-            B_REST if idx < n_cables => Kind::RestLength(idx),
-            B_STATE if idx < n_states => Kind::State(idx),
-            B_TENSION if idx < n_cables => Kind::Tension(idx),
-            B_LENGTH if idx < n_cables => Kind::CableLength(idx),
-            B_INITIAL if idx < n_states => Kind::InitialState(idx),
-            B_DERIVATIVE if idx < n_states => Kind::Derivative(idx),
+            B_REST if idx < n_cables => VariableId::RestLength(idx),
+            B_STATE if idx < n_states => VariableId::State(idx),
+            B_TENSION if idx < n_cables => VariableId::Tension(idx),
+            B_LENGTH if idx < n_cables => VariableId::CableLength(idx),
+            B_INITIAL if idx < n_states => VariableId::InitialState(idx),
+            B_DERIVATIVE if idx < n_states => VariableId::Derivative(idx),
             _ => return None,
         })
     }
@@ -376,31 +376,33 @@ impl Kind {
     /// The variable name.
     pub fn name(self) -> String {
         match self {
-            Kind::Time => "time".into(),
-            Kind::Stiffness => "stiffness".into(),
-            Kind::Damping => "damping".into(),
-            Kind::Gravity => "gravity".into(),
-            Kind::NodeMass => "node_mass".into(),
-            Kind::InternalStep => "internal_step".into(),
-            Kind::Variant => "variant".into(),
-            Kind::Integrator => "integrator".into(),
-            Kind::NoiseSeed => "noise_seed".into(),
-            Kind::Noise => "noise".into(),
-            Kind::MaxSteps => "max_internal_steps_per_communication_step".into(),
-            Kind::RestLength(j) => format!("rest_length[{}]", j + 1),
-            Kind::State(i) => format!("state[{}]", i + 1),
-            Kind::Tension(j) => format!("tension[{}]", j + 1),
-            Kind::CableLength(j) => format!("cable_length[{}]", j + 1),
-            Kind::InitialState(i) => format!("initial_state[{}]", i + 1),
-            Kind::Derivative(i) => format!("der(state[{}])", i + 1),
+            VariableId::Time => "time".into(),
+            VariableId::Stiffness => "stiffness".into(),
+            VariableId::Damping => "damping".into(),
+            VariableId::Gravity => "gravity".into(),
+            VariableId::NodeMass => "node_mass".into(),
+            VariableId::InternalStep => "internal_step".into(),
+            VariableId::Variant => "variant".into(),
+            VariableId::Integrator => "integrator".into(),
+            VariableId::NoiseSeed => "noise_seed".into(),
+            VariableId::Noise => "noise".into(),
+            VariableId::MaxSteps => "max_internal_steps_per_communication_step".into(),
+            VariableId::RestLength(j) => format!("rest_length[{}]", j + 1),
+            VariableId::State(i) => format!("state[{}]", i + 1),
+            VariableId::Tension(j) => format!("tension[{}]", j + 1),
+            VariableId::CableLength(j) => format!("cable_length[{}]", j + 1),
+            VariableId::InitialState(i) => format!("initial_state[{}]", i + 1),
+            VariableId::Derivative(i) => format!("der(state[{}])", i + 1),
         }
     }
 
     /// The base type.
     pub fn ty(self) -> VarType {
         match self {
-            Kind::Variant | Kind::Integrator | Kind::NoiseSeed | Kind::MaxSteps => VarType::Integer,
-            Kind::Noise => VarType::Boolean,
+            VariableId::Variant | VariableId::Integrator | VariableId::NoiseSeed | VariableId::MaxSteps => {
+                VarType::Integer
+            }
+            VariableId::Noise => VarType::Boolean,
             _ => VarType::Real,
         }
     }
@@ -440,7 +442,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     let rest = model.start_rest_lengths();
     let x0 = model.start_state();
     let mut v = Vec::new();
-    let mut push = |kind: Kind,
+    let mut push = |kind: VariableId,
                     causality: Causality,
                     variability: Variability,
                     initial: Option<Initial>,
@@ -465,7 +467,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     let par = Some(Initial::Exact);
     let calc = Some(Initial::Calculated);
     push(
-        Kind::Time,
+        VariableId::Time,
         Independent,
         Continuous,
         None,
@@ -474,7 +476,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Simulation time".into(),
     );
     push(
-        Kind::Stiffness,
+        VariableId::Stiffness,
         Parameter,
         Tunable,
         par,
@@ -483,7 +485,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Cable stiffness k".into(),
     );
     push(
-        Kind::Damping,
+        VariableId::Damping,
         Parameter,
         Tunable,
         par,
@@ -492,7 +494,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Cable damping c".into(),
     );
     push(
-        Kind::Gravity,
+        VariableId::Gravity,
         Parameter,
         Fixed,
         par,
@@ -501,7 +503,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Gravitational acceleration along -z".into(),
     );
     push(
-        Kind::NodeMass,
+        VariableId::NodeMass,
         Parameter,
         Fixed,
         par,
@@ -510,7 +512,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Mass of every node".into(),
     );
     push(
-        Kind::InternalStep,
+        VariableId::InternalStep,
         Parameter,
         Fixed,
         par,
@@ -521,7 +523,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
             .into(),
     );
     push(
-        Kind::Variant,
+        VariableId::Variant,
         Parameter,
         Fixed,
         par,
@@ -536,7 +538,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         ),
     );
     push(
-        Kind::Integrator,
+        VariableId::Integrator,
         Parameter,
         Fixed,
         par,
@@ -545,7 +547,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Integrator: 0 forward Euler, 1 RK4, 2 legacy staging".into(),
     );
     push(
-        Kind::Noise,
+        VariableId::Noise,
         Parameter,
         Fixed,
         par,
@@ -554,7 +556,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Additive seeded state disturbance after every control period".into(),
     );
     push(
-        Kind::NoiseSeed,
+        VariableId::NoiseSeed,
         Parameter,
         Fixed,
         par,
@@ -563,7 +565,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
         "Seed of the disturbance (>= 0)".into(),
     );
     push(
-        Kind::MaxSteps,
+        VariableId::MaxSteps,
         Parameter,
         Fixed,
         par,
@@ -576,7 +578,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     );
     for j in 0..nc {
         push(
-            Kind::RestLength(j),
+            VariableId::RestLength(j),
             Input,
             Continuous,
             None,
@@ -587,7 +589,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     }
     for i in 0..ns {
         push(
-            Kind::State(i),
+            VariableId::State(i),
             Output,
             Continuous,
             calc,
@@ -598,7 +600,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     }
     for j in 0..nc {
         push(
-            Kind::Tension(j),
+            VariableId::Tension(j),
             Output,
             Continuous,
             calc,
@@ -609,7 +611,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     }
     for j in 0..nc {
         push(
-            Kind::CableLength(j),
+            VariableId::CableLength(j),
             Output,
             Continuous,
             calc,
@@ -620,7 +622,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     }
     for i in 0..ns {
         push(
-            Kind::InitialState(i),
+            VariableId::InitialState(i),
             Parameter,
             Fixed,
             par,
@@ -631,7 +633,7 @@ pub fn variables(model: ModelId) -> Vec<Variable> {
     }
     for i in 0..ns {
         push(
-            Kind::Derivative(i),
+            VariableId::Derivative(i),
             Local,
             Continuous,
             calc,
@@ -654,13 +656,13 @@ mod tests {
             let table = variables(m);
             assert_eq!(table.len(), 11 + 3 * nc + 3 * ns);
             for v in &table {
-                assert_eq!(Kind::from_vr(m, v.vr, ns, nc), Some(v.kind), "{}", v.name);
+                assert_eq!(VariableId::from_vr(m, v.vr, ns, nc), Some(v.kind), "{}", v.name);
             }
             let known: std::collections::HashSet<u32> = table.iter().map(|v| v.vr).collect();
             assert_eq!(known.len(), table.len(), "value references are unique");
             for vr in 0..8000 {
                 if !known.contains(&vr) {
-                    assert_eq!(Kind::from_vr(m, vr, ns, nc), None, "vr {vr}");
+                    assert_eq!(VariableId::from_vr(m, vr, ns, nc), None, "vr {vr}");
                 }
             }
         }

@@ -3,7 +3,7 @@
 use std::fmt::Write;
 
 use crate::instance::LOG_CATEGORIES;
-use crate::vars::{Causality, Initial, Kind, ModelId, Start, UNITS, VarType, Variability, Variable, variables};
+use crate::vars::{Causality, Initial, ModelId, Start, UNITS, VarType, Variability, Variable, VariableId, variables};
 
 /// FMI version.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -146,7 +146,10 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// fmi-library#98). Importers take the time from the API anyway (`GetReal` of value reference
 /// 0 still works). FMI 3 requires it, so the FMI 3 description keeps it.
 pub fn fmi2_variables(model: ModelId) -> Vec<Variable> {
-    variables(model).into_iter().filter(|v| v.kind != Kind::Time).collect()
+    variables(model)
+        .into_iter()
+        .filter(|v| v.kind != VariableId::Time)
+        .collect()
 }
 
 fn default_experiment_xml(out: &mut String, model: ModelId) {
@@ -176,7 +179,7 @@ fn common_attrs(v: &Variable) -> String {
 /// The FMI 2.0 modelDescription.xml of `model`.
 pub fn fmi2_model_description(model: ModelId) -> String {
     let vars = fmi2_variables(model);
-    let index_of = |k: Kind| vars.iter().position(|v| v.kind == k).map(|p| p + 1).unwrap_or(0);
+    let index_of = |k: VariableId| vars.iter().position(|v| v.kind == k).map(|p| p + 1).unwrap_or(0);
     let mut out = String::new();
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(
@@ -220,8 +223,8 @@ pub fn fmi2_model_description(model: ModelId) -> String {
         if let Some(s) = start_text(v.start) {
             let _ = write!(t, " start=\"{s}\"");
         }
-        if let Kind::Derivative(i) = v.kind {
-            let _ = write!(t, " derivative=\"{}\"", index_of(Kind::State(i)));
+        if let VariableId::Derivative(i) = v.kind {
+            let _ = write!(t, " derivative=\"{}\"", index_of(VariableId::State(i)));
         }
         let _ = writeln!(out, "      <{}{t}/>", fmi2_type(v.ty));
         out.push_str("    </ScalarVariable>\n");
@@ -234,7 +237,7 @@ pub fn fmi2_model_description(model: ModelId) -> String {
     }
     out.push_str("    </Outputs>\n    <Derivatives>\n");
     for (n, v) in vars.iter().enumerate() {
-        if matches!(v.kind, Kind::Derivative(_)) {
+        if matches!(v.kind, VariableId::Derivative(_)) {
             let _ = writeln!(out, "      <Unknown index=\"{}\"/>", n + 1);
         }
     }
@@ -300,8 +303,8 @@ pub fn fmi3_model_description(model: ModelId) -> String {
         if let Some(s) = start_text(v.start) {
             let _ = write!(t, " start=\"{s}\"");
         }
-        if let Kind::Derivative(i) = v.kind {
-            let _ = write!(t, " derivative=\"{}\"", Kind::State(i).vr());
+        if let VariableId::Derivative(i) = v.kind {
+            let _ = write!(t, " derivative=\"{}\"", VariableId::State(i).vr());
         }
         let _ = writeln!(out, "    <{} {t}/>", fmi3_type(v.ty));
     }
@@ -309,7 +312,7 @@ pub fn fmi3_model_description(model: ModelId) -> String {
     for v in vars.iter().filter(|v| v.causality == Causality::Output) {
         let _ = writeln!(out, "    <Output valueReference=\"{}\"/>", v.vr);
     }
-    for v in vars.iter().filter(|v| matches!(v.kind, Kind::Derivative(_))) {
+    for v in vars.iter().filter(|v| matches!(v.kind, VariableId::Derivative(_))) {
         let _ = writeln!(out, "    <ContinuousStateDerivative valueReference=\"{}\"/>", v.vr);
     }
     for v in vars.iter().filter(|v| is_initial_unknown(v)) {

@@ -7,7 +7,7 @@ use common::*;
 use ultraspine_core::{Spine, SpineParams};
 use ultraspine_fmu::fmi2;
 use ultraspine_fmu::fmi3::*;
-use ultraspine_fmu::vars::{Kind, ModelId};
+use ultraspine_fmu::vars::{ModelId, VariableId};
 
 fn input_at(m: ModelId, k: usize, legacy: bool) -> Vec<f64> {
     let base = if legacy && m == ModelId::Spine3D {
@@ -40,12 +40,12 @@ fn outputs_equal_the_core_bit_for_bit() {
             if legacy {
                 let integ = if m == ModelId::Spine2D { 0 } else { 2 };
                 assert_eq!(
-                    f.set_i32(&[Kind::Variant.vr(), Kind::Integrator.vr()], &[1, integ]),
+                    f.set_i32(&[VariableId::Variant.vr(), VariableId::Integrator.vr()], &[1, integ]),
                     0,
                     "{:?}",
                     f.messages()
                 );
-                assert_eq!(f.set_f64(&[Kind::InternalStep.vr()], &[h]), 0);
+                assert_eq!(f.set_f64(&[VariableId::InternalStep.vr()], &[h]), 0);
             }
             assert_eq!(f.exit_init(), 0, "{:?}", f.messages());
             let rest = rest_vrs(m);
@@ -61,7 +61,7 @@ fn outputs_equal_the_core_bit_for_bit() {
                 expect.extend(spine.cable_lengths());
                 let same = out.iter().zip(&expect).all(|(a, b)| a.to_bits() == b.to_bits());
                 assert!(same, "{m:?} legacy={legacy} step {k}: {out:?} vs {expect:?}");
-                assert_eq!(f.get_f64(&[Kind::Time.vr()])[0].to_bits(), spine.time().to_bits());
+                assert_eq!(f.get_f64(&[VariableId::Time.vr()])[0].to_bits(), spine.time().to_bits());
             }
         }
     }
@@ -75,7 +75,7 @@ fn fractional_communication_steps_round_to_the_grid() {
     let mut f = Fmu3::new(m);
     f.init();
     let h = 1e-3;
-    let time = |f: &mut Fmu3| f.get_f64(&[Kind::Time.vr()])[0];
+    let time = |f: &mut Fmu3| f.get_f64(&[VariableId::Time.vr()])[0];
     assert_eq!(f.do_step(2.4 * h), 0);
     assert_eq!(time(&mut f), 2.0 * h);
     assert_eq!(f.do_step(0.4 * h), 0); // to 2.8 h → grid 3
@@ -98,7 +98,7 @@ fn get_set_state_and_serialization_reproduce_outputs() {
         let mut f = Fmu3::new(m);
         // Noise on: the disturbance stream is part of the state.
         assert_eq!(f.enter_init(), 0);
-        let vr = [Kind::Noise.vr()];
+        let vr = [VariableId::Noise.vr()];
         let on = [true];
         // SAFETY: matching lengths.
         assert_eq!(unsafe { fmi3SetBoolean(f.handle, vr.as_ptr(), 1, on.as_ptr(), 1) }, 0);
@@ -248,13 +248,13 @@ fn directional_derivatives_match_central_differences() {
         for (i, x) in x0.iter_mut().enumerate() {
             *x += 1e-3 * ((i as f64) * 0.7).sin();
         }
-        let init_vrs: Vec<u32> = (0..ns).map(|i| Kind::InitialState(i).vr()).collect();
+        let init_vrs: Vec<u32> = (0..ns).map(|i| VariableId::InitialState(i).vr()).collect();
         assert_eq!(f.set_f64(&init_vrs, &x0), 0, "{:?}", f.messages());
         let u0: Vec<f64> = m.start_rest_lengths().iter().map(|r| r * 0.97).collect();
         assert_eq!(f.set_f64(&rest_vrs(m), &u0), 0);
         let mut unknowns = output_vrs(m);
-        unknowns.extend((0..ns).map(|i| Kind::Derivative(i).vr()));
-        let mut knowns: Vec<u32> = (0..ns).map(|i| Kind::State(i).vr()).collect();
+        unknowns.extend((0..ns).map(|i| VariableId::Derivative(i).vr()));
+        let mut knowns: Vec<u32> = (0..ns).map(|i| VariableId::State(i).vr()).collect();
         knowns.extend(rest_vrs(m));
         let eps = 1e-7;
         let mut jac = vec![vec![0.0; knowns.len()]; unknowns.len()];
@@ -264,7 +264,7 @@ fn directional_derivatives_match_central_differences() {
             let dd = f.directional(&unknowns, &knowns, &seed);
             // Central difference through the interface.
             let (set_vr, base) = if c < ns {
-                (Kind::InitialState(c).vr(), x0[c])
+                (VariableId::InitialState(c).vr(), x0[c])
             } else {
                 (k, u0[c - ns])
             };
@@ -332,15 +332,15 @@ fn bad_values_are_refused_with_a_message_and_the_state_unchanged() {
         assert_eq!(f.get_f64(&rest), good, "no partial write");
     }
     // Tunable parameter in step mode.
-    assert_eq!(f.set_f64(&[Kind::Stiffness.vr()], &[f64::NAN]), 3);
+    assert_eq!(f.set_f64(&[VariableId::Stiffness.vr()], &[f64::NAN]), 3);
     assert!(f.last_message().contains("stiffness"), "{}", f.last_message());
-    assert_eq!(f.set_f64(&[Kind::Damping.vr()], &[-1.0]), 3);
+    assert_eq!(f.set_f64(&[VariableId::Damping.vr()], &[-1.0]), 3);
     assert!(f.last_message().contains("damping") && f.last_message().contains("-1"));
     // Fixed parameter in step mode.
-    assert_eq!(f.set_f64(&[Kind::Gravity.vr()], &[9.0]), 3);
+    assert_eq!(f.set_f64(&[VariableId::Gravity.vr()], &[9.0]), 3);
     assert!(f.last_message().contains("gravity"), "{}", f.last_message());
     // Outputs and unknown value references.
-    assert_eq!(f.set_f64(&[Kind::State(0).vr()], &[0.0]), 3);
+    assert_eq!(f.set_f64(&[VariableId::State(0).vr()], &[0.0]), 3);
     assert!(f.last_message().contains("state[1]"));
     assert_eq!(f.set_f64(&[999_999], &[0.0]), 3);
     assert!(f.last_message().contains("999999"));
@@ -353,21 +353,21 @@ fn bad_values_are_refused_with_a_message_and_the_state_unchanged() {
     assert!(f.last_message().contains("unknown value reference 77777"));
     assert_eq!(f.outputs(), before);
     // Tuning a tunable parameter keeps the state and changes the tensions.
-    assert_eq!(f.set_f64(&[Kind::Stiffness.vr()], &[2500.0]), 0);
+    assert_eq!(f.set_f64(&[VariableId::Stiffness.vr()], &[2500.0]), 0);
     assert_eq!(f.outputs()[..6], before[..6]);
     // Parameters in initialization mode: bad values and codes.
     let mut g = Fmu3::new(m);
     g.enter_init();
-    assert_eq!(g.set_i32(&[Kind::Variant.vr()], &[7]), 3);
+    assert_eq!(g.set_i32(&[VariableId::Variant.vr()], &[7]), 3);
     assert!(g.last_message().contains("variant = 7"), "{}", g.last_message());
-    assert_eq!(g.set_i32(&[Kind::Integrator.vr()], &[-2]), 3);
+    assert_eq!(g.set_i32(&[VariableId::Integrator.vr()], &[-2]), 3);
     assert!(g.last_message().contains("integrator = -2"));
-    assert_eq!(g.set_f64(&[Kind::InternalStep.vr()], &[0.0]), 3);
+    assert_eq!(g.set_f64(&[VariableId::InternalStep.vr()], &[0.0]), 3);
     assert!(g.last_message().contains("internal_step"), "{}", g.last_message());
-    assert_eq!(g.set_f64(&[Kind::InitialState(2).vr()], &[f64::NAN]), 3);
+    assert_eq!(g.set_f64(&[VariableId::InitialState(2).vr()], &[f64::NAN]), 3);
     assert!(g.last_message().contains("initial_state[3]"), "{}", g.last_message());
     // The legacy variant accepts a negative rest length.
-    assert_eq!(g.set_i32(&[Kind::Variant.vr()], &[1]), 0);
+    assert_eq!(g.set_i32(&[VariableId::Variant.vr()], &[1]), 0);
     assert_eq!(g.set_f64(&[rest[0]], &[-0.05]), 0);
     assert_eq!(g.exit_init(), 0);
     assert_eq!(g.do_step(1e-5), 0, "{:?}", g.messages());
@@ -379,7 +379,7 @@ fn the_euler_singularity_is_an_error_naming_the_variable() {
     let mut f = Fmu3::new(m);
     f.enter_init();
     assert_eq!(
-        f.set_f64(&[Kind::InitialState(16).vr()], &[std::f64::consts::FRAC_PI_2]),
+        f.set_f64(&[VariableId::InitialState(16).vr()], &[std::f64::consts::FRAC_PI_2]),
         3
     );
     assert!(f.last_message().contains("initial_state[17]"), "{}", f.last_message());
@@ -523,7 +523,7 @@ fn fmi2_api_runs_and_checks_the_guid() {
             let mut s: fmi2::fmi2FMUstate = std::ptr::null_mut();
             assert_eq!(fmi2::fmi2GetFMUstate(c, &mut s), 0);
             assert_eq!(fmi2::fmi2DoStep(c, 0.0, 1e-3, 1), 0);
-            let vr = [Kind::State(1).vr()];
+            let vr = [VariableId::State(1).vr()];
             let mut a = [0.0];
             assert_eq!(fmi2::fmi2GetReal(c, vr.as_ptr(), 1, a.as_mut_ptr()), 0);
             assert_eq!(fmi2::fmi2SetFMUstate(c, s), 0);

@@ -27,7 +27,7 @@ use std::process::Command;
 use common::{Log, log_cb};
 use ultraspine_fmu::fmi2;
 use ultraspine_fmu::fmi3::*;
-use ultraspine_fmu::vars::{Kind, ModelId, variables};
+use ultraspine_fmu::vars::{ModelId, VariableId, variables};
 
 const CHILD_ENV: &str = "ULTRASPINE_FUZZ_CHILD";
 const COUNT_ENV: &str = "ULTRASPINE_FUZZ_SEQUENCES";
@@ -100,12 +100,12 @@ fn pools(m: ModelId) -> Pools {
     reals.push((77_777, 1.0)); // unknown value references
     ints.push((999, 1));
     let (ns, nc) = (m.n_states(), m.n_cables());
-    let mut knowns: Vec<u32> = (0..ns).map(|i| Kind::State(i).vr()).collect();
-    knowns.extend((0..nc).map(|j| Kind::RestLength(j).vr()));
-    knowns.push(Kind::Stiffness.vr()); // not a known: refused
-    let mut unknowns: Vec<u32> = (0..ns).map(|i| Kind::Derivative(i).vr()).collect();
-    unknowns.extend((0..nc).map(|j| Kind::Tension(j).vr()));
-    unknowns.push(Kind::Time.vr()); // not an unknown: refused
+    let mut knowns: Vec<u32> = (0..ns).map(|i| VariableId::State(i).vr()).collect();
+    knowns.extend((0..nc).map(|j| VariableId::RestLength(j).vr()));
+    knowns.push(VariableId::Stiffness.vr()); // not a known: refused
+    let mut unknowns: Vec<u32> = (0..ns).map(|i| VariableId::Derivative(i).vr()).collect();
+    unknowns.extend((0..nc).map(|j| VariableId::Tension(j).vr()));
+    unknowns.push(VariableId::Time.vr()); // not an unknown: refused
     Pools {
         reals,
         ints,

@@ -17,7 +17,7 @@ use common::*;
 use ultraspine_fmu::fmi2;
 use ultraspine_fmu::fmi3::*;
 use ultraspine_fmu::serial::{self, Decoded};
-use ultraspine_fmu::vars::{Kind, ModelId};
+use ultraspine_fmu::vars::{ModelId, VariableId};
 
 fn input_at(m: ModelId, k: usize) -> Vec<f64> {
     m.start_rest_lengths()
@@ -41,13 +41,13 @@ fn run(f: &mut Fmu3, k0: usize, k1: usize, dt: f64) -> Vec<u64> {
 
 fn with_noise(f: &mut Fmu3) {
     assert_eq!(f.enter_init(), 0);
-    let (vr, on) = ([Kind::Noise.vr()], [true]);
+    let (vr, on) = ([VariableId::Noise.vr()], [true]);
     // SAFETY: matching lengths.
     assert_eq!(unsafe { fmi3SetBoolean(f.handle, vr.as_ptr(), 1, on.as_ptr(), 1) }, 0);
     assert_eq!(f.exit_init(), 0);
 }
 
-fn set_i32(f: &mut Fmu3, kind: Kind, v: i32) -> i32 {
+fn set_i32(f: &mut Fmu3, kind: VariableId, v: i32) -> i32 {
     f.set_i32(&[kind.vr()], &[v])
 }
 
@@ -112,12 +112,12 @@ fn a_state_deserialized_into_a_fresh_instance_continues_without_further_calls_fm
         assert_eq!(b.set_state(s2), 0, "{:?}", b.messages());
         let mut x = [0.0];
         // SAFETY: matching lengths.
-        let st = unsafe { fmi3GetFloat64(b.handle, [Kind::State(0).vr()].as_ptr(), 1, x.as_mut_ptr(), 1) };
+        let st = unsafe { fmi3GetFloat64(b.handle, [VariableId::State(0).vr()].as_ptr(), 1, x.as_mut_ptr(), 1) };
         assert_eq!(st, 0, "{:?}", b.messages());
         b.t = t_restart;
         let restarted = run(&mut b, 30, 60, dt);
         assert_eq!(restarted, uninterrupted, "{m:?}: the restart is bit-identical");
-        assert_eq!(b.get_f64(&[Kind::Time.vr()]), a.get_f64(&[Kind::Time.vr()]));
+        assert_eq!(b.get_f64(&[VariableId::Time.vr()]), a.get_f64(&[VariableId::Time.vr()]));
 
         // A state taken in step mode does not fit a Model Exchange instance.
         let mut me = logged(m, true);
@@ -314,7 +314,7 @@ fn an_internal_step_below_the_floor_is_refused() {
     let mut f = Fmu3::new(ModelId::Spine2D);
     f.enter_init();
     for h in [1e-10, 1e-300, 0.5e-9] {
-        assert_eq!(f.set_f64(&[Kind::InternalStep.vr()], &[h]), 3);
+        assert_eq!(f.set_f64(&[VariableId::InternalStep.vr()], &[h]), 3);
         let msg = f.last_message();
         assert!(
             msg.starts_with("fmi3SetFloat64: internal_step = ") && msg.contains("must be >= 1e-9 s"),
@@ -322,7 +322,7 @@ fn an_internal_step_below_the_floor_is_refused() {
         );
     }
     assert_eq!(
-        f.set_f64(&[Kind::InternalStep.vr()], &[1e-9]),
+        f.set_f64(&[VariableId::InternalStep.vr()], &[1e-9]),
         0,
         "the floor itself is fine"
     );
@@ -347,12 +347,12 @@ fn a_communication_step_needing_too_many_internal_steps_is_refused() {
     // A lower limit, set as the parameter.
     let mut g = Fmu3::new(m);
     g.enter_init();
-    assert_eq!(set_i32(&mut g, Kind::MaxSteps, 0), 3);
+    assert_eq!(set_i32(&mut g, VariableId::MaxSteps, 0), 3);
     assert!(
         g.last_message()
             .contains("max_internal_steps_per_communication_step = 0: must be >= 1")
     );
-    assert_eq!(set_i32(&mut g, Kind::MaxSteps, 100), 0);
+    assert_eq!(set_i32(&mut g, VariableId::MaxSteps, 100), 0);
     assert_eq!(g.exit_init(), 0);
     assert_eq!(g.do_step(101.0 * h), 3);
     assert!(
@@ -363,10 +363,10 @@ fn a_communication_step_needing_too_many_internal_steps_is_refused() {
     assert_eq!(g.do_step(100.0 * h), 0);
     let mut v = [0];
     // SAFETY: matching lengths.
-    let st = unsafe { fmi3GetInt32(g.handle, [Kind::MaxSteps.vr()].as_ptr(), 1, v.as_mut_ptr(), 1) };
+    let st = unsafe { fmi3GetInt32(g.handle, [VariableId::MaxSteps.vr()].as_ptr(), 1, v.as_mut_ptr(), 1) };
     assert_eq!((st, v[0]), (0, 100));
     // Fixed: not settable while stepping.
-    assert_eq!(set_i32(&mut g, Kind::MaxSteps, 1000), 3);
+    assert_eq!(set_i32(&mut g, VariableId::MaxSteps, 1000), 3);
 }
 
 #[test]
@@ -405,11 +405,11 @@ fn non_finite_outputs_and_derivatives_are_discarded_with_a_message() {
     let m = ModelId::Spine2D;
     let mut f = Fmu3::new(m);
     f.enter_init();
-    assert_eq!(f.set_f64(&[Kind::InitialState(0).vr()], &[1e307]), 0);
+    assert_eq!(f.set_f64(&[VariableId::InitialState(0).vr()], &[1e307]), 0);
     assert_eq!(f.exit_init(), 0);
     let mut v = [0.0];
     // SAFETY: matching lengths.
-    let st = unsafe { fmi3GetFloat64(f.handle, [Kind::Tension(0).vr()].as_ptr(), 1, v.as_mut_ptr(), 1) };
+    let st = unsafe { fmi3GetFloat64(f.handle, [VariableId::Tension(0).vr()].as_ptr(), 1, v.as_mut_ptr(), 1) };
     assert_eq!(st, 2, "{:?}", f.messages());
     let msg = f.last_message();
     assert!(
@@ -417,7 +417,7 @@ fn non_finite_outputs_and_derivatives_are_discarded_with_a_message() {
         "{msg}"
     );
     // The state itself is finite and readable.
-    assert_eq!(f.get_f64(&[Kind::State(0).vr()]), [1e307]);
+    assert_eq!(f.get_f64(&[VariableId::State(0).vr()]), [1e307]);
 
     let me = logged(m, true);
     // SAFETY: live handle.
@@ -493,9 +493,9 @@ fn messages_carry_the_function_prefix() {
     let st = unsafe {
         fmi3GetDirectionalDerivative(
             f.handle,
-            [Kind::State(0).vr(), Kind::State(1).vr()].as_ptr(),
+            [VariableId::State(0).vr(), VariableId::State(1).vr()].as_ptr(),
             2,
-            [Kind::State(0).vr()].as_ptr(),
+            [VariableId::State(0).vr()].as_ptr(),
             1,
             [1.0].as_ptr(),
             1,
@@ -546,7 +546,7 @@ fn a_rounded_communication_step_logs_one_warning_per_run() {
     }
     assert!(warnings(&f).is_empty(), "{:?}", warnings(&f));
     assert_eq!(f.do_step(2.4 * h), 0);
-    assert_eq!(f.get_f64(&[Kind::Time.vr()])[0], 0.0 + 112.0 * h);
+    assert_eq!(f.get_f64(&[VariableId::Time.vr()])[0], 0.0 + 112.0 * h);
     assert_eq!(f.do_step(2.4 * h), 0);
     let w = warnings(&f);
     assert_eq!(w.len(), 1, "{w:?}");

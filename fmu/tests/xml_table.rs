@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use quick_xml::Reader;
 use quick_xml::XmlVersion;
 use quick_xml::events::Event;
-use ultraspine_fmu::vars::{Causality, Kind, ModelId, Start, VarType, variables};
+use ultraspine_fmu::vars::{Causality, ModelId, Start, VarType, VariableId, variables};
 use ultraspine_fmu::xml::{
     DEFAULT_TOLERANCE, FmiVersion, causality_text, fmi2_type, fmi2_variables, fmi3_type, initial_text,
     is_initial_unknown, model_description, variability_text,
@@ -109,7 +109,7 @@ fn fmi2_descriptions_match_the_table() {
         }
         // FMI 2 without the optional `time` (FMI Library 2.x refuses it); FMI 3 keeps it.
         let table = fmi2_variables(m);
-        assert!(table.iter().all(|v| v.kind != Kind::Time));
+        assert!(table.iter().all(|v| v.kind != VariableId::Time));
         assert_eq!(table.len() + 1, variables(m).len());
         let de = &els.iter().find(|e| e.0 == "DefaultExperiment").unwrap().1;
         assert_eq!(de["tolerance"].parse::<f64>().unwrap(), DEFAULT_TOLERANCE);
@@ -135,8 +135,8 @@ fn fmi2_descriptions_match_the_table() {
             assert_eq!(ty, fmi2_type(row.ty), "{}", row.name);
             assert_eq!(ta.get("unit").map(String::as_str), row.unit, "{}", row.name);
             check_start(&row.name, row.ty, row.start, ta.get("start"));
-            if let Kind::Derivative(i) = row.kind {
-                let state_index = table.iter().position(|r| r.kind == Kind::State(i)).unwrap() + 1;
+            if let VariableId::Derivative(i) = row.kind {
+                let state_index = table.iter().position(|r| r.kind == VariableId::State(i)).unwrap() + 1;
                 assert_eq!(ta["derivative"], state_index.to_string());
             }
         }
@@ -161,7 +161,10 @@ fn fmi2_descriptions_match_the_table() {
                 .collect()
         };
         assert_eq!(lists["Outputs"], idx(&|v| v.causality == Causality::Output));
-        assert_eq!(lists["Derivatives"], idx(&|v| matches!(v.kind, Kind::Derivative(_))));
+        assert_eq!(
+            lists["Derivatives"],
+            idx(&|v| matches!(v.kind, VariableId::Derivative(_)))
+        );
         assert_eq!(lists["InitialUnknowns"], idx(&is_initial_unknown));
     }
 }
@@ -195,14 +198,18 @@ fn fmi3_descriptions_match_the_table() {
             assert_eq!(me[flag], "true", "{flag}");
         }
         let table = variables(m);
-        assert_eq!(table[0].kind, Kind::Time, "FMI 3 requires the independent variable");
+        assert_eq!(
+            table[0].kind,
+            VariableId::Time,
+            "FMI 3 requires the independent variable"
+        );
         assert_eq!(
             cs["fixedInternalStepSize"].parse::<f64>().unwrap(),
             m.physical_params().internal_step
         );
         let de = &els.iter().find(|e| e.0 == "DefaultExperiment").unwrap().1;
         assert_eq!(de["tolerance"].parse::<f64>().unwrap(), DEFAULT_TOLERANCE);
-        assert!(table.iter().any(|v| v.kind == Kind::MaxSteps
+        assert!(table.iter().any(|v| v.kind == VariableId::MaxSteps
             && v.name == "max_internal_steps_per_communication_step"
             && v.start == Start::Integer(ultraspine_fmu::vars::DEFAULT_MAX_STEPS)));
         let typed: Vec<_> = els
@@ -224,8 +231,8 @@ fn fmi3_descriptions_match_the_table() {
             );
             assert_eq!(a.get("unit").map(String::as_str), row.unit, "{}", row.name);
             check_start(&row.name, row.ty, row.start, a.get("start"));
-            if let Kind::Derivative(i) = row.kind {
-                assert_eq!(a["derivative"], Kind::State(i).vr().to_string());
+            if let VariableId::Derivative(i) = row.kind {
+                assert_eq!(a["derivative"], VariableId::State(i).vr().to_string());
             }
         }
         let vrs = |tag: &str| -> Vec<u32> {
@@ -240,7 +247,7 @@ fn fmi3_descriptions_match_the_table() {
         assert_eq!(vrs("Output"), sel(&|v| v.causality == Causality::Output));
         assert_eq!(
             vrs("ContinuousStateDerivative"),
-            sel(&|v| matches!(v.kind, Kind::Derivative(_)))
+            sel(&|v| matches!(v.kind, VariableId::Derivative(_)))
         );
         assert_eq!(vrs("InitialUnknown"), sel(&is_initial_unknown));
     }

@@ -14,7 +14,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use ultraspine_fmu::vars::{Kind, ModelId, Start, variables};
+use ultraspine_fmu::vars::{ModelId, Start, VariableId, variables};
 use ultraspine_fmu::xml::{FmiVersion, causality_text, esc, model_description, start_text, variability_text};
 use ultraspine_fmu::{FmuError, Instance};
 use zip::write::SimpleFileOptions;
@@ -146,7 +146,12 @@ fn reference_csv(model: ModelId) -> Result<String> {
     inst.exit_initialization("reference").map_err(fail)?;
     let outs: Vec<_> = variables(model)
         .into_iter()
-        .filter(|v| matches!(v.kind, Kind::State(_) | Kind::Tension(_) | Kind::CableLength(_)))
+        .filter(|v| {
+            matches!(
+                v.kind,
+                VariableId::State(_) | VariableId::Tension(_) | VariableId::CableLength(_)
+            )
+        })
         .collect();
     let vrs: Vec<u32> = outs.iter().map(|v| v.vr).collect();
     let mut csv = String::from("\"time\"");
@@ -365,12 +370,17 @@ fn bench_native(seconds: f64) -> Result<()> {
         let vars = variables(m);
         let in_vrs: Vec<u32> = vars
             .iter()
-            .filter(|v| matches!(v.kind, Kind::RestLength(_)))
+            .filter(|v| matches!(v.kind, VariableId::RestLength(_)))
             .map(|v| v.vr)
             .collect();
         let out_vrs: Vec<u32> = vars
             .iter()
-            .filter(|v| matches!(v.kind, Kind::State(_) | Kind::Tension(_) | Kind::CableLength(_)))
+            .filter(|v| {
+                matches!(
+                    v.kind,
+                    VariableId::State(_) | VariableId::Tension(_) | VariableId::CableLength(_)
+                )
+            })
             .map(|v| v.vr)
             .collect();
         let mut out = vec![0.0; out_vrs.len()];

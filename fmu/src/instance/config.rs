@@ -4,7 +4,7 @@
 
 use ultraspine_core::{SpineError, SpineParams};
 
-use crate::vars::{DEFAULT_MAX_STEPS, Kind, MIN_INTERNAL_STEP, ModelId, integrator_code, integrator_from_code};
+use crate::vars::{DEFAULT_MAX_STEPS, MIN_INTERNAL_STEP, ModelId, VariableId, integrator_code, integrator_from_code};
 
 /// The parameters of an instance as the FMU exposes them.
 #[derive(Clone, Debug, PartialEq)]
@@ -132,7 +132,7 @@ pub(super) fn input_error(e: SpineError) -> String {
 
 /// The setter's rule for one rest length (`SetReal`/`SetFloat64` and deserialization share it):
 /// finite always, and > 0 in the physical variant.
-pub(super) fn check_rest_length(kind: Kind, v: f64, variant: i32) -> Result<(), String> {
+pub(super) fn check_rest_length(kind: VariableId, v: f64, variant: i32) -> Result<(), String> {
     if !v.is_finite() {
         Err(format!("{} = {v}: not finite", kind.name()))
     } else if variant == 0 && v <= 0.0 {

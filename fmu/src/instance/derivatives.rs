@@ -3,7 +3,7 @@
 //! each direction pushed through the `jvp` kernel.
 
 use super::{CallResult, FmuError, Instance, mask};
-use crate::vars::Kind;
+use crate::vars::VariableId;
 
 impl Instance {
     /// Directional derivatives: `sensitivity = J · seed` with J = ∂unknowns/∂knowns at the
@@ -24,8 +24,8 @@ impl Instance {
         let mut du = vec![0.0; self.nc];
         for (k, &s) in known_kinds.iter().zip(seed) {
             match *k {
-                Kind::State(i) => dx[i] += s,
-                Kind::RestLength(j) => du[j] += s,
+                VariableId::State(i) => dx[i] += s,
+                VariableId::RestLength(j) => du[j] += s,
                 _ => unreachable!("checked by derivative_kinds"),
             }
         }
@@ -50,8 +50,8 @@ impl Instance {
             dx.iter_mut().for_each(|v| *v = 0.0);
             du.iter_mut().for_each(|v| *v = 0.0);
             match *k {
-                Kind::State(i) => dx[i] = 1.0,
-                Kind::RestLength(j) => du[j] = 1.0,
+                VariableId::State(i) => dx[i] = 1.0,
+                VariableId::RestLength(j) => du[j] = 1.0,
                 _ => unreachable!("checked by derivative_kinds"),
             }
             self.jvp(&unknown_kinds, &dx, &du, &mut column);
@@ -60,11 +60,16 @@ impl Instance {
         Ok(())
     }
 
-    fn derivative_kinds(&self, function: &str, unknowns: &[u32], knowns: &[u32]) -> CallResult<(Vec<Kind>, Vec<Kind>)> {
+    fn derivative_kinds(
+        &self,
+        function: &str,
+        unknowns: &[u32],
+        knowns: &[u32],
+    ) -> CallResult<(Vec<VariableId>, Vec<VariableId>)> {
         let mut kk = Vec::with_capacity(knowns.len());
         for &vr in knowns {
             match self.decode(function, vr)? {
-                k @ (Kind::State(_) | Kind::RestLength(_)) => kk.push(k),
+                k @ (VariableId::State(_) | VariableId::RestLength(_)) => kk.push(k),
                 k => {
                     return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not a known of the directional derivatives (rest_length[j] or state[i])",
@@ -76,7 +81,10 @@ impl Instance {
         let mut uk = Vec::with_capacity(unknowns.len());
         for &vr in unknowns {
             match self.decode(function, vr)? {
-                k @ (Kind::State(_) | Kind::Tension(_) | Kind::CableLength(_) | Kind::Derivative(_)) => uk.push(k),
+                k @ (VariableId::State(_)
+                | VariableId::Tension(_)
+                | VariableId::CableLength(_)
+                | VariableId::Derivative(_)) => uk.push(k),
                 k => {
                     return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not an unknown of the directional derivatives \

@@ -8,19 +8,19 @@
 use ultraspine_core::Dual;
 
 use super::Instance;
-use crate::vars::Kind;
+use crate::vars::VariableId;
 
 impl Instance {
     /// Jacobian-vector product along (dx, du) for the given unknowns.
-    pub(super) fn jvp(&self, unknowns: &[Kind], dx: &[f64], du: &[f64], out: &mut [f64]) {
+    pub(super) fn jvp(&self, unknowns: &[VariableId], dx: &[f64], du: &[f64], out: &mut [f64]) {
         let s = &self.sim.spine;
         let m = s.model();
         let x: Vec<Dual<1>> = s.state().iter().zip(dx).map(|(&v, &d)| Dual { v, d: [d] }).collect();
         let u: Vec<Dual<1>> = self.sim.u.iter().zip(du).map(|(&v, &d)| Dual { v, d: [d] }).collect();
         let zero = Dual { v: 0.0, d: [0.0] };
-        let need_t = unknowns.iter().any(|k| matches!(k, Kind::Tension(_)));
-        let need_l = unknowns.iter().any(|k| matches!(k, Kind::CableLength(_)));
-        let need_d = unknowns.iter().any(|k| matches!(k, Kind::Derivative(_)));
+        let need_t = unknowns.iter().any(|k| matches!(k, VariableId::Tension(_)));
+        let need_l = unknowns.iter().any(|k| matches!(k, VariableId::CableLength(_)));
+        let need_d = unknowns.iter().any(|k| matches!(k, VariableId::Derivative(_)));
         let mut t = vec![zero; self.nc];
         let mut l = vec![zero; self.nc];
         let mut xd = vec![zero; self.ns];
@@ -35,10 +35,10 @@ impl Instance {
         }
         for (k, o) in unknowns.iter().zip(out.iter_mut()) {
             *o = match *k {
-                Kind::State(i) => dx[i],
-                Kind::Tension(j) => t[j].d[0],
-                Kind::CableLength(j) => l[j].d[0],
-                Kind::Derivative(i) => xd[i].d[0],
+                VariableId::State(i) => dx[i],
+                VariableId::Tension(j) => t[j].d[0],
+                VariableId::CableLength(j) => l[j].d[0],
+                VariableId::Derivative(i) => xd[i].d[0],
                 _ => 0.0,
             };
         }

@@ -29,7 +29,7 @@ use ultraspine_core::Spine;
 
 use std::collections::HashMap;
 
-use crate::vars::{Kind, ModelId};
+use crate::vars::{ModelId, VariableId};
 
 pub use config::Config;
 use config::{check_experiment, input_error, state_error};
@@ -429,8 +429,8 @@ impl Instance {
         }
     }
 
-    fn decode(&self, function: &str, vr: u32) -> CallResult<Kind> {
-        Kind::from_vr(self.model, vr, self.ns, self.nc)
+    fn decode(&self, function: &str, vr: u32) -> CallResult<VariableId> {
+        VariableId::from_vr(self.model, vr, self.ns, self.nc)
             .ok_or_else(|| FmuError::InvalidArgument(format!("{function}: unknown value reference {vr}")))
     }
 

@@ -3,7 +3,7 @@
 //! (empty) event indicators. A Model Exchange call on a Co-Simulation instance is refused.
 
 use super::{CallResult, FmuError, Instance, Phase, mask, state_error};
-use crate::vars::Kind;
+use crate::vars::VariableId;
 
 impl Instance {
     /// Whether this is a Model Exchange instance.
@@ -94,7 +94,7 @@ impl Instance {
         let s = &self.sim.spine;
         s.model().derivative(s.state(), &self.sim.u, out);
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            return Err(self.not_finite(function, Kind::Derivative(i), out[i]));
+            return Err(self.not_finite(function, VariableId::Derivative(i), out[i]));
         }
         Ok(())
     }

@@ -5,7 +5,7 @@
 
 use super::config::{check_experiment, check_rest_length, state_error};
 use super::{CallResult, FmuError, Instance, Phase, Sim};
-use crate::vars::{Kind, MAX_TOTAL_STEPS, ModelId};
+use crate::vars::{MAX_TOTAL_STEPS, ModelId, VariableId};
 
 /// An opaque FMU state (what `GetFMUState` hands out): the simulator and the phase, so that
 /// restoring it continues exactly where it was taken (FMI 3.0.2 §2.2.6.4: "without additional
@@ -158,7 +158,7 @@ impl Instance {
         let rejected = |e: String| format!("serialized state rejected: {e}");
         check_experiment(d.start_time, d.stop_time).map_err(rejected)?;
         for (j, &v) in d.u.iter().enumerate() {
-            check_rest_length(Kind::RestLength(j), v, d.cfg.variant).map_err(rejected)?;
+            check_rest_length(VariableId::RestLength(j), v, d.cfg.variant).map_err(rejected)?;
         }
         self.phase_fits_interface(function, d.phase).map_err(rejected)?;
         let h = d.cfg.internal_step;

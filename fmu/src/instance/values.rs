@@ -4,7 +4,7 @@
 
 use super::config::check_rest_length;
 use super::{CallResult, Config, FmuError, Instance, Sim, input_error, mask};
-use crate::vars::{Causality, Kind, ModelId, Variability, variables};
+use crate::vars::{Causality, ModelId, Variability, VariableId, variables};
 
 impl Instance {
     fn refresh_outputs(&mut self) {
@@ -25,24 +25,24 @@ impl Instance {
             let kind = self.decode(function, vr)?;
             let c = &self.sim.cfg;
             values[k] = match kind {
-                Kind::Time => self.time(),
-                Kind::Stiffness => c.stiffness,
-                Kind::Damping => c.damping,
-                Kind::Gravity => c.gravity,
-                Kind::NodeMass => c.node_mass,
-                Kind::InternalStep => c.internal_step,
-                Kind::RestLength(j) => self.sim.u[j],
-                Kind::State(i) => self.sim.spine.state()[i],
-                Kind::InitialState(i) => c.initial_state[i],
-                Kind::Tension(j) => {
+                VariableId::Time => self.time(),
+                VariableId::Stiffness => c.stiffness,
+                VariableId::Damping => c.damping,
+                VariableId::Gravity => c.gravity,
+                VariableId::NodeMass => c.node_mass,
+                VariableId::InternalStep => c.internal_step,
+                VariableId::RestLength(j) => self.sim.u[j],
+                VariableId::State(i) => self.sim.spine.state()[i],
+                VariableId::InitialState(i) => c.initial_state[i],
+                VariableId::Tension(j) => {
                     self.refresh_outputs();
                     self.outputs[j]
                 }
-                Kind::CableLength(j) => {
+                VariableId::CableLength(j) => {
                     self.refresh_outputs();
                     self.outputs[self.nc + j]
                 }
-                Kind::Derivative(i) => {
+                VariableId::Derivative(i) => {
                     if !self.xdot_valid {
                         let s = &self.sim.spine;
                         s.model().derivative(s.state(), &self.sim.u, &mut self.xdot);
@@ -67,7 +67,7 @@ impl Instance {
     /// A computed value that is not finite (an extreme state or input overflows the cable law):
     /// Discard, as the standard has it for a model that cannot be evaluated at this point (an
     /// importer's solver may retry with a smaller step or roll back with SetFMUState).
-    pub(super) fn not_finite(&self, function: &str, kind: Kind, v: f64) -> FmuError {
+    pub(super) fn not_finite(&self, function: &str, kind: VariableId, v: f64) -> FmuError {
         FmuError::Discarded(format!(
             "{function}: {} = {v} is not finite at t = {} (the state or inputs are out of the model's range)",
             kind.name(),
@@ -80,10 +80,10 @@ impl Instance {
         self.check_phase(function, mask::GET)?;
         for (k, &vr) in vrs.iter().enumerate() {
             values[k] = match self.decode(function, vr)? {
-                Kind::Variant => self.sim.cfg.variant,
-                Kind::Integrator => self.sim.cfg.integrator,
-                Kind::NoiseSeed => self.sim.cfg.noise_seed,
-                Kind::MaxSteps => self.sim.cfg.max_steps,
+                VariableId::Variant => self.sim.cfg.variant,
+                VariableId::Integrator => self.sim.cfg.integrator,
+                VariableId::NoiseSeed => self.sim.cfg.noise_seed,
+                VariableId::MaxSteps => self.sim.cfg.max_steps,
                 other => {
                     return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not an Integer variable",
@@ -100,7 +100,7 @@ impl Instance {
         self.check_phase(function, mask::GET)?;
         for (k, &vr) in vrs.iter().enumerate() {
             values[k] = match self.decode(function, vr)? {
-                Kind::Noise => self.sim.cfg.noise,
+                VariableId::Noise => self.sim.cfg.noise,
                 other => {
                     return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not a Boolean variable",
@@ -113,7 +113,7 @@ impl Instance {
     }
 
     /// Whether `kind` may be set in the current phase (the error names the variable).
-    fn check_settable(&self, function: &str, kind: Kind) -> CallResult<()> {
+    fn check_settable(&self, function: &str, kind: VariableId) -> CallResult<()> {
         let table_row = variables_row(self.model, kind);
         let allowed = match (table_row.0, table_row.1) {
             (Causality::Input, _) => mask::INSTANTIATED | mask::INIT | mask::RUNNING,
@@ -178,7 +178,7 @@ impl Instance {
         let mut inputs_only = true;
         for (&vr, &v) in vrs.iter().zip(values) {
             let kind = self.decode(function, vr)?;
-            if let Kind::RestLength(_) = kind {
+            if let VariableId::RestLength(_) = kind {
                 self.check_settable(function, kind)?;
                 check_rest_length(kind, v, self.sim.cfg.variant)
                     .map_err(|e| FmuError::InvalidArgument(format!("{function}: {e}")))?;
@@ -189,7 +189,7 @@ impl Instance {
         }
         if inputs_only {
             for (&vr, &v) in vrs.iter().zip(values) {
-                if let Some(Kind::RestLength(j)) = Kind::from_vr(self.model, vr, self.ns, self.nc) {
+                if let Some(VariableId::RestLength(j)) = VariableId::from_vr(self.model, vr, self.ns, self.nc) {
                     self.sim.u[j] = v;
                 }
             }
@@ -209,7 +209,7 @@ impl Instance {
                 )));
             }
             match kind {
-                Kind::RestLength(j) => {
+                VariableId::RestLength(j) => {
                     check_rest_length(kind, v, cfg.variant)
                         .map_err(|e| FmuError::InvalidArgument(format!("{function}: {e}")))?;
                     u[j] = v;
@@ -217,12 +217,12 @@ impl Instance {
                 _ => {
                     params_changed = true;
                     match kind {
-                        Kind::Stiffness => cfg.stiffness = v,
-                        Kind::Damping => cfg.damping = v,
-                        Kind::Gravity => cfg.gravity = v,
-                        Kind::NodeMass => cfg.node_mass = v,
-                        Kind::InternalStep => cfg.internal_step = v,
-                        Kind::InitialState(i) => cfg.initial_state[i] = v,
+                        VariableId::Stiffness => cfg.stiffness = v,
+                        VariableId::Damping => cfg.damping = v,
+                        VariableId::Gravity => cfg.gravity = v,
+                        VariableId::NodeMass => cfg.node_mass = v,
+                        VariableId::InternalStep => cfg.internal_step = v,
+                        VariableId::InitialState(i) => cfg.initial_state[i] = v,
                         other => {
                             return Err(FmuError::InvalidArgument(format!(
                                 "{function}: {} is not a Real variable",
@@ -243,10 +243,10 @@ impl Instance {
             let kind = self.decode(function, vr)?;
             self.check_settable(function, kind)?;
             match kind {
-                Kind::Variant => cfg.variant = v,
-                Kind::Integrator => cfg.integrator = v,
-                Kind::NoiseSeed => cfg.noise_seed = v,
-                Kind::MaxSteps => cfg.max_steps = v,
+                VariableId::Variant => cfg.variant = v,
+                VariableId::Integrator => cfg.integrator = v,
+                VariableId::NoiseSeed => cfg.noise_seed = v,
+                VariableId::MaxSteps => cfg.max_steps = v,
                 other => {
                     return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not an Integer variable",
@@ -266,7 +266,7 @@ impl Instance {
             let kind = self.decode(function, vr)?;
             self.check_settable(function, kind)?;
             match kind {
-                Kind::Noise => cfg.noise = v,
+                VariableId::Noise => cfg.noise = v,
                 other => {
                     return Err(FmuError::InvalidArgument(format!(
                         "{function}: {} is not a Boolean variable",
@@ -284,7 +284,7 @@ impl Instance {
         self.check_phase(function, allowed)?;
         match vrs.first() {
             None => Ok(()),
-            Some(&vr) => match Kind::from_vr(self.model, vr, self.ns, self.nc) {
+            Some(&vr) => match VariableId::from_vr(self.model, vr, self.ns, self.nc) {
                 Some(k) => Err(FmuError::InvalidArgument(format!(
                     "{function}: {} is not a {type_name} variable",
                     k.name()
@@ -298,23 +298,25 @@ impl Instance {
 }
 
 /// (causality, variability) of a kind, from the table's rules.
-fn variables_row(model: ModelId, kind: Kind) -> (Causality, Variability) {
+fn variables_row(model: ModelId, kind: VariableId) -> (Causality, Variability) {
     let _ = model;
     match kind {
-        Kind::Time => (Causality::Independent, Variability::Continuous),
-        Kind::Stiffness | Kind::Damping => (Causality::Parameter, Variability::Tunable),
-        Kind::Gravity
-        | Kind::NodeMass
-        | Kind::InternalStep
-        | Kind::Variant
-        | Kind::Integrator
-        | Kind::NoiseSeed
-        | Kind::Noise
-        | Kind::MaxSteps
-        | Kind::InitialState(_) => (Causality::Parameter, Variability::Fixed),
-        Kind::RestLength(_) => (Causality::Input, Variability::Continuous),
-        Kind::State(_) | Kind::Tension(_) | Kind::CableLength(_) => (Causality::Output, Variability::Continuous),
-        Kind::Derivative(_) => (Causality::Local, Variability::Continuous),
+        VariableId::Time => (Causality::Independent, Variability::Continuous),
+        VariableId::Stiffness | VariableId::Damping => (Causality::Parameter, Variability::Tunable),
+        VariableId::Gravity
+        | VariableId::NodeMass
+        | VariableId::InternalStep
+        | VariableId::Variant
+        | VariableId::Integrator
+        | VariableId::NoiseSeed
+        | VariableId::Noise
+        | VariableId::MaxSteps
+        | VariableId::InitialState(_) => (Causality::Parameter, Variability::Fixed),
+        VariableId::RestLength(_) => (Causality::Input, Variability::Continuous),
+        VariableId::State(_) | VariableId::Tension(_) | VariableId::CableLength(_) => {
+            (Causality::Output, Variability::Continuous)
+        }
+        VariableId::Derivative(_) => (Causality::Local, Variability::Continuous),
     }
 }
 

@@ -6,7 +6,7 @@ use std::ffi::{CStr, CString, c_char, c_void};
 use std::sync::Mutex;
 
 use ultraspine_fmu::fmi3::*;
-use ultraspine_fmu::vars::{Kind, ModelId};
+use ultraspine_fmu::vars::{ModelId, VariableId};
 
 /// Messages logged by an instance.
 pub type Log = Mutex<Vec<(i32, String)>>;
@@ -200,14 +200,14 @@ impl Drop for Fmu3 {
 
 pub fn output_vrs(m: ModelId) -> Vec<u32> {
     let (ns, nc) = (m.n_states(), m.n_cables());
-    let mut v: Vec<u32> = (0..ns).map(|i| Kind::State(i).vr()).collect();
-    v.extend((0..nc).map(|j| Kind::Tension(j).vr()));
-    v.extend((0..nc).map(|j| Kind::CableLength(j).vr()));
+    let mut v: Vec<u32> = (0..ns).map(|i| VariableId::State(i).vr()).collect();
+    v.extend((0..nc).map(|j| VariableId::Tension(j).vr()));
+    v.extend((0..nc).map(|j| VariableId::CableLength(j).vr()));
     v
 }
 
 pub fn rest_vrs(m: ModelId) -> Vec<u32> {
-    (0..m.n_cables()).map(|j| Kind::RestLength(j).vr()).collect()
+    (0..m.n_cables()).map(|j| VariableId::RestLength(j).vr()).collect()
 }
 
 /// Resident set size of this process, bytes.
