@@ -51,7 +51,7 @@ EXTRA_BENCHES += bench-inference
 policy-results: env-develop venv-test
 	for t in bend2d bend3d; do OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine evaluate --model env/policies/$$t/ppo_$$t.zip \
 		--task $$t --write env/policies/$$t/result.json > /dev/null || exit 1; done
-	$(PY) -c "from ultraspine.cli import write_policy_table; write_policy_table('env/README.md', 'env/policies')"
+	$(PY) -c "from ultraspine.evaluation import write_policy_table; write_policy_table('env/README.md', 'env/policies')"
 
 # The PPO recipe as an RL Baselines3 Zoo hyperparameter file (env/tests/test_zoo.py checks it).
 .PHONY: zoo-hyperparams

@@ -203,7 +203,7 @@ def _zoo_run(tmp_path, with_normalizer=True):
 def test_a_zoo_layout_model_is_evaluated_with_its_normaliser_in_the_subfolder(tmp_path):
     """The normaliser in <run>/<env>/ is found and used: the copied shipped model scores
     exactly the shipped (ultraspine train / make policy-results) evaluation."""
-    from ultraspine.cli import evaluate
+    from ultraspine.evaluation import evaluate
 
     model, sub = _zoo_run(tmp_path)
     policy = SB3Policy(model)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test_learned import FLOAT32_ROUNDING
-from ultraspine.cli import RESULT_BASELINES, TABLE_MARKERS, policy_table, shipped_result, shipped_results
+from ultraspine.evaluation import RESULT_BASELINES, TABLE_MARKERS, policy_table, shipped_result, shipped_results
 from ultraspine.learned import exported_path, file_sha256, load_export
 from ultraspine.policies import SB3Policy
 

@@ -35,7 +35,6 @@ import argparse
 import importlib
 import inspect
 import json
-import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,10 +45,8 @@ import numpy as np
 from . import _core
 from .envs._base import options_json, task_options
 from .learned import INFERENCE
-from .policies import CONTROLLERS, builtin_name
-
-#: The task names (product.md §5).
-TASKS: tuple[str, ...] = tuple(_core.TASKS)
+from .policies import builtin_name
+from .results import TASKS, slug
 
 #: The kinds of ``--policy`` specification.
 POLICY_FORMS = (
@@ -118,26 +115,6 @@ def check_task(task: str) -> str:
     if task not in TASKS:
         raise BenchError(f"unknown task {task!r} (known: {', '.join(TASKS)})")
     return task
-
-
-def slug(spec: str) -> str:
-    """A file name for a policy specification: the built-in name, or kind + file stem
-    (``sb3:env/policies/bend2d/ppo_bend2d.zip`` → ``sb3-ppo_bend2d``)."""
-    if spec in CONTROLLERS:
-        return spec
-    name = builtin_name(spec)
-    if name is not None:
-        # smoothing-mpc@acc2017, smoothing-mpc@configs/my_mpc.toml → smoothing-mpc@my_mpc
-        source = spec.split("@", 1)[1]
-        stem = Path(source).stem if source.endswith((".toml", ".json")) or "/" in source else source
-        return f"{name}@" + re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
-    kind, _, rest = spec.partition(":")
-    if kind == "py":
-        stem = rest.replace(":", ".")
-    else:
-        rest = rest.partition("@")[0]  # a learned policy's explicit normaliser is not its name
-        stem = Path(rest.rstrip("/")).stem or Path(rest.rstrip("/")).name
-    return f"{kind}-" + re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
 
 
 @dataclass
@@ -247,7 +224,7 @@ def resolve(spec: str, task: str, vertebrae: int = 3, inference: str = "auto") -
         return _learned(spec, policy, observer, "sb3", policy.observation_shape, policy.action_shape)
     if kind == "rllib":
         try:
-            from .rllib import RLlibPolicy
+            from .rllib_policy import RLlibPolicy
         except ImportError as e:
             raise BenchError(f"rllib: policies need Ray RLlib (pip install 'ultraspine[ray]'): {e}") from e
         policy = RLlibPolicy(rest, inference=inference)
@@ -473,27 +450,6 @@ def write_failure(
     path = d / f"{name}.json"
     path.write_text(json.dumps(record, indent=2) + "\n")
     return path
-
-
-def load_results(out: str | Path) -> dict[str, list[dict[str, Any]]]:
-    """Every result JSON under ``OUT/<task>/``, by task (task order of :data:`TASKS`)."""
-    found: dict[str, list[dict[str, Any]]] = {}
-    for task in TASKS:
-        d = Path(out) / task
-        if not d.is_dir():
-            continue
-        rows = []
-        for p in sorted(d.glob("*.json")):
-            try:
-                r = json.loads(p.read_text())
-            except json.JSONDecodeError:
-                continue
-            if isinstance(r, dict) and r.get("task") == task and "policy" in r:
-                r["_path"] = p
-                rows.append(r)
-        if rows:
-            found[task] = rows
-    return found
 
 
 def main(args) -> int:
@@ -738,20 +694,4 @@ def add_parser(sub) -> None:
         default=True,
         help="sweeps and --ray runs: skip episodes whose results exist in --out (default)",
     )
-    b.set_defaults(func=_cmd)
-
-
-def _cmd(args) -> int:
-    import os
-
-    if args.sweep or args.ray is not None:
-        from .sweep import main as sweep_main
-
-        return sweep_main(args)
-
-    os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
-    if args.inference == "torch" and any(p.startswith(("sb3:", "rllib:")) for p in args.policy):
-        import torch
-
-        torch.set_num_threads(args.threads)
-    return main(args)
+    b.set_defaults(func=main)

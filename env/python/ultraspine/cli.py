@@ -12,7 +12,8 @@ import sys
 import time
 from pathlib import Path
 
-TASK_IDS = {"bend2d": "ultraspine/Bend2D-v0", "bend3d": "ultraspine/Bend3D-v0"}
+from .evaluation import RESULT_BASELINES, evaluate, shipped_result
+from .runtime import TASK_IDS, set_threads
 
 #: Hyperparameters of the shipped runs (rl-zoo style; PPO on 8 native envs).
 PPO_DEFAULTS = dict(n_steps=512, batch_size=256, n_epochs=10, gamma=0.99, gae_lambda=0.95, learning_rate=3e-4)
@@ -55,56 +56,6 @@ def zoo_hyperparams() -> str:
 SAC_DEFAULTS = dict(learning_rate=1e-3, buffer_size=200_000, learning_starts=1_000, batch_size=256, gamma=0.99)
 
 
-def _threads(n: int) -> None:
-    os.environ.setdefault("OMP_NUM_THREADS", str(n))
-    import torch
-
-    torch.set_num_threads(n)
-
-
-#: The metrics a ``result.json`` records for each policy (from the benchmark's summary).
-RESULT_KEYS = (
-    "episodes",
-    "top_rms_position_error_m",
-    "top_max_position_error_m",
-    "top_final_position_error_m",
-    "top_rms_angle_error_rad",
-)
-
-#: The baselines a ``result.json`` compares a learned policy with, per task.
-RESULT_BASELINES = {
-    "bend2d": ("feedforward", "reference-mpc", "smoothing-mpc"),
-    "bend3d": ("feedforward", "reference-mpc"),
-}
-
-
-def evaluate(spec: str, task: str, episodes: int = 1, seed: int = 0, inference: str = "auto") -> dict:
-    """``spec`` (any ``--policy`` of the benchmark) on ``task`` through the benchmark's episode
-    runner: the :data:`RESULT_KEYS` of its summary, and ``inference`` for a learned policy."""
-    from .bench import resolve, run_policy
-
-    resolved = resolve(spec, task, inference=inference)
-    summary = run_policy(task, spec, episodes=episodes, seed=seed, resolved=resolved).summary()
-    out = {k: summary[k] for k in RESULT_KEYS}
-    if "inference" in summary:
-        out["inference"] = summary["inference"]
-    return out
-
-
-def shipped_result(spec: str, task: str, episodes: int = 1, seed: int = 0) -> dict:
-    """The evaluated part of a shipped ``result.json``: the policy, the task's baselines and
-    the ratios to the reference MPC (every number deterministic, on any CPU)."""
-    result = {"policy": evaluate(spec, task, episodes, seed)}
-    for name in RESULT_BASELINES[task]:
-        result[name] = evaluate(name, task, episodes, seed)
-    ref = result["reference-mpc"]
-    result["ratio_to_reference_mpc"] = {
-        "top_rms_position_error": result["policy"]["top_rms_position_error_m"] / ref["top_rms_position_error_m"],
-        "top_rms_angle_error": result["policy"]["top_rms_angle_error_rad"] / ref["top_rms_angle_error_rad"],
-    }
-    return result
-
-
 def _plot_curve(monitor_csv: Path, png: Path, title: str) -> None:
     import matplotlib
 
@@ -137,7 +88,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         from .rllib import cmd_train_rllib
 
         return cmd_train_rllib(args)
-    _threads(args.threads)
+    set_threads(args.threads)
     import gymnasium as gym
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
@@ -233,58 +184,6 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-#: The markers around the generated table of shipped policies in a Markdown file.
-TABLE_MARKERS = ("<!-- shipped-policies:begin (make policy-results) -->", "<!-- shipped-policies:end -->")
-
-
-def _length(m: float) -> str:
-    return f"{m * 1e6:.3g} µm" if m < 1e-4 else f"{m * 1e3:.3g} mm"
-
-
-def policy_table(results: dict[str, dict]) -> str:
-    """The Markdown table of shipped policies (``results``: task → its result.json), every
-    number from the files."""
-    names = {"reference-mpc": "reference-input MPC", "smoothing-mpc": "smoothing MPC", "feedforward": "feedforward"}
-    lines = [
-        "| task | policy | RMS position error | RMS angle error | inference | training |",
-        "|---|---|---:|---:|---|---|",
-    ]
-    for task, r in results.items():
-        p = r["policy"]
-        minutes = r["train_wall_time_s"] / 60
-        lines.append(
-            f"| {task} | {r['algo'].upper()} (`policies/{task}`) | {_length(p['top_rms_position_error_m'])} "
-            f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {p['inference']} "
-            f"| {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min (`make train-{task}`) |"
-        )
-        for name in RESULT_BASELINES[task]:
-            b = r[name]
-            lines.append(
-                f"| {task} | {names[name]} | {_length(b['top_rms_position_error_m'])} "
-                f"| {b['top_rms_angle_error_rad'] * 1e3:.3g} mrad | | |"
-            )
-    return "\n".join(lines)
-
-
-def shipped_results(policies: str | Path) -> dict[str, dict]:
-    """task → the ``result.json`` of every shipped policy under ``policies`` (task order)."""
-    return {t: json.loads((Path(policies) / t / "result.json").read_text()) for t in RESULT_BASELINES}
-
-
-def write_policy_table(markdown: str | Path, policies: str | Path) -> None:
-    """Replace the table between :data:`TABLE_MARKERS` in ``markdown`` with
-    :func:`policy_table` of the ``result.json`` files under ``policies``."""
-    markdown = Path(markdown)
-    results = shipped_results(policies)
-    text = markdown.read_text()
-    begin, end = TABLE_MARKERS
-    head, sep, rest = text.partition(begin)
-    _, sep2, tail = rest.partition(end)
-    if not sep or not sep2:
-        raise ValueError(f"{markdown} has no {begin} ... {end} markers")
-    markdown.write_text(f"{head}{begin}\n{policy_table(results)}\n{end}{tail}")
-
-
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from .bench import BenchError
     from .learned import UnsupportedArchitecture
@@ -316,6 +215,20 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         return 2
     print(json.dumps(result, indent=2))
     return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``ultraspine bench``: a sweep (``--sweep``, ``--ray``) or one benchmark run."""
+    if args.sweep or args.ray is not None:
+        from .sweep import main as sweep_main
+
+        return sweep_main(args)
+    from .bench import main as bench_main
+
+    os.environ.setdefault("OMP_NUM_THREADS", str(args.threads))
+    if args.inference == "torch" and any(p.startswith(("sb3:", "rllib:")) for p in args.policy):
+        set_threads(args.threads)
+    return bench_main(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -392,6 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .bench import add_parser as add_bench_parser
 
     add_bench_parser(sub)
+    sub.choices["bench"].set_defaults(func=cmd_bench)
     return p
 
 

@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .bench import load_results, slug
 from .policies import builtin_name
+from .results import load_results, slug
 
 DPI = 100
 

@@ -23,8 +23,6 @@ from __future__ import annotations
 
 import functools
 import json
-import os
-import socket
 import sys
 import time
 from pathlib import Path
@@ -33,10 +31,9 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from .cli import TASK_IDS
-
-#: How to get Ray (the message of :class:`RayUnavailableError`).
-INSTALL_HINT = "pip install ultraspine[ray]  (in a checkout: pip install -r requirements/ray.txt)"
+from .raycluster import INSTALL_HINT, RayConnectionError, RayUnavailableError, connect, require_ray
+from .rllib_policy import RLLIB_METADATA, RLlibPolicy, checkpoint_dir
+from .runtime import TASK_IDS, set_threads
 
 #: PPO hyperparameters of ``--backend rllib`` (close to the stable-baselines3 path's
 #: ``PPO_DEFAULTS``: 4096 steps per update, minibatches of 256, 10 epochs, separate 64-64 tanh
@@ -73,263 +70,6 @@ RLLIB_PPO_DEFAULTS: dict[str, Any] = dict(
     free_log_std=True,
 )
 
-#: Where the pieces sit in an algorithm checkpoint (``Algorithm.save_to_path``).
-MODULE_SUBDIR = ("learner_group", "learner", "rl_module")
-ENV_TO_MODULE_SUBDIR = ("env_runner", "env_to_module_connector")
-
-
-class RayUnavailableError(ImportError):
-    """Ray or RLlib cannot be imported."""
-
-
-class RayConnectionError(ConnectionError):
-    """The Ray cluster given by ``--ray-address`` (or ``RAY_ADDRESS``) cannot be reached."""
-
-
-def require_ray():
-    """The ``ray`` module with RLlib importable, or :class:`RayUnavailableError`."""
-    try:
-        import ray
-        import ray.rllib  # noqa: F401
-    except ImportError as e:
-        raise RayUnavailableError(f"Ray/RLlib is not installed ({e}): {INSTALL_HINT}") from e
-    return ray
-
-
-# --- connecting to Ray --------------------------------------------------------------------
-
-
-def _host_port(address: str) -> tuple[str, int] | None:
-    """(host, port) of a concrete address (``host:port``, ``ray://host:port``), else None."""
-    rest = address.split("://", 1)[1] if "://" in address else address
-    host, sep, port = rest.rpartition(":")
-    if not sep or not port.isdigit():
-        return None
-    return host.strip("[]") or "127.0.0.1", int(port)
-
-
-def connect(address: str | None = None, timeout_s: float = 5.0) -> bool:
-    """Start or join Ray. ``address``: ``None`` (Ray's default: ``RAY_ADDRESS``, else a
-    cluster started on this machine by ``ray start``, else a new local instance), ``"local"``
-    (always a new local instance), ``"auto"`` (an existing cluster, error if none),
-    ``"host:port"`` or ``"ray://host:port"``.
-
-    Returns True if this call initialised Ray (the caller then calls ``ray.shutdown()``),
-    False if Ray was already initialised in this process (it is left as it is). A concrete
-    address is probed over TCP first (``timeout_s``), since ``ray.init`` retries an
-    unreachable one for minutes."""
-    ray = require_ray()
-    if ray.is_initialized():
-        return False
-    target = address if address else os.environ.get("RAY_ADDRESS") or None
-    hint = "start one with `ray start --head`, or omit --ray-address to run on a local Ray instance"
-    if target not in (None, "local", "auto"):
-        hp = _host_port(target)
-        if hp is None:
-            raise RayConnectionError(
-                f"cannot parse the Ray address {target!r} (expected host:port, ray://host:port, auto or local)"
-            )
-        try:
-            socket.create_connection(hp, timeout=timeout_s).close()
-        except OSError as e:
-            raise RayConnectionError(f"cannot reach the Ray cluster at {target} ({e}); {hint}") from e
-    kwargs: dict[str, Any] = {"address": address} if address else {}
-    if target in (None, "local"):
-        kwargs["include_dashboard"] = False
-    try:
-        ray.init(**kwargs)
-    except ConnectionError as e:
-        raise RayConnectionError(f"cannot connect to a Ray cluster at {target} ({e}); {hint}") from e
-    return True
-
-
-# --- the trained policy -------------------------------------------------------------------
-
-
-def checkpoint_dir(path: str | Path) -> Path:
-    """The algorithm checkpoint of ``path``: the directory itself, or ``path/checkpoint`` for
-    the output directory of ``ultraspine train --backend rllib``. ``FileNotFoundError``
-    naming what is missing otherwise."""
-    p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"no RLlib checkpoint at {str(path)!r}: the path does not exist")
-    for cand in (p, p / "checkpoint"):
-        if cand.joinpath(*MODULE_SUBDIR).is_dir():
-            return cand
-    raise FileNotFoundError(
-        f"{str(path)!r} is not an RLlib algorithm checkpoint: no {'/'.join(MODULE_SUBDIR)}/ in it "
-        "(pass the directory written by Algorithm.save_to_path, or the --out directory of "
-        "`ultraspine train --backend rllib`)"
-    )
-
-
-class RLlibPolicy:
-    """A PPO (or any new-API-stack RLlib) checkpoint as ``act(obs) -> action``.
-
-    ``path``: the ``--out`` directory of ``ultraspine train --backend rllib`` or the algorithm
-    checkpoint directory in it (``DIR/checkpoint``). Only the RLModule (the networks) and the
-    observation filter's statistics are loaded: no algorithm, no env runners, no Ray
-    instance. ``act`` is deterministic and reproduces RLlib's own evaluation path
-    (``explore=False``): observations through the checkpoint's ``MeanStdFilter`` (frozen), the
-    module's ``forward_inference``, the action distribution's deterministic value (the
-    Gaussian's mean), then RLlib's default module-to-env mapping (``normalize_actions=True``:
-    from [-1, 1] to the action space's bounds, clipped to them). For the Bend envs' default
-    action space [-1, 1] that is the mean clipped to [-1, 1]: actions in the env's default
-    (normalised) units, as :class:`ultraspine.policies.SB3Policy`.
-
-    Attributes: ``name`` (``"rllib:PATH"``), ``checkpoint`` (the resolved directory),
-    ``module`` (the torch RLModule), ``observation_space`` (the env's, before the filter),
-    ``action_space``, ``inference`` (``"rust"``: the module and filter evaluated by
-    :class:`ultraspine._core.MlpPolicy`, the same bits on every CPU; ``"torch"``: the module
-    itself), ``native`` and ``fallback_reason`` (as :class:`ultraspine.policies.SB3Policy`).
-    ``inference="auto"`` (default) takes the Rust path for the default MLP module, ``"rust"``
-    requires it, ``"torch"`` forces torch.
-    """
-
-    def __init__(
-        self, path: str | Path, module_id: str | None = None, inference: str = "auto", action_mode: str | None = None
-    ):
-        from . import learned
-
-        if inference not in learned.INFERENCE:
-            raise ValueError(f"inference must be one of {', '.join(learned.INFERENCE)}, got {inference!r}")
-        ckpt = checkpoint_dir(path)
-        #: The environment kwargs the checkpoint was trained with (``ultraspine_env.json``).
-        self.env_kwargs: dict = learned.read_metadata(ckpt / RLLIB_METADATA)
-        learned.check_action_mode(self.env_kwargs, action_mode, str(ckpt))
-        require_ray()
-        from ray.rllib.core import DEFAULT_MODULE_ID, Columns
-        from ray.rllib.core.rl_module.rl_module import RLModule
-
-        module_id = module_id or DEFAULT_MODULE_ID
-        module_path = ckpt.joinpath(*MODULE_SUBDIR, module_id)
-        if not module_path.is_dir():
-            found = sorted(d.name for d in ckpt.joinpath(*MODULE_SUBDIR).iterdir() if d.is_dir())
-            raise FileNotFoundError(f"no module {module_id!r} in {ckpt} (modules: {found})")
-        self._obs_key = Columns.OBS
-        self._logits_key = Columns.ACTION_DIST_INPUTS
-        self.module = RLModule.from_checkpoint(module_path)
-        self.module.eval()
-        if self.module.is_stateful():
-            raise ValueError(f"{ckpt}: recurrent RLModules are not supported by RLlibPolicy")
-        self._dist_cls = self.module.get_inference_action_dist_cls()
-        self.action_space = self.module.action_space
-        self.observation_space = self.module.observation_space
-        self._filter = None
-        connector_path = ckpt.joinpath(*ENV_TO_MODULE_SUBDIR)
-        if connector_path.is_dir():
-            self._filter = self._load_filter(connector_path)
-        self.checkpoint = ckpt
-        self.name = f"rllib:{path}"
-        self.native = None
-        self.fallback_reason: str | None = None
-        if inference != "torch":
-            self.native = self._native(inference == "rust")
-        self.inference = "rust" if self.native is not None else "torch"
-
-    def _native(self, required: bool):
-        """The module as a Rust ``MlpPolicy`` (with the filter folded into its normaliser), or
-        None (torch fallback) for an architecture the Rust path does not cover."""
-        from ray.rllib.utils.numpy import SMALL_NUMBER
-
-        from . import learned
-
-        try:
-            net = learned.rllib_network(self.module, str(self.checkpoint))
-        except learned.UnsupportedArchitecture as e:
-            if required:
-                raise
-            self.fallback_reason = str(e)
-            return None
-        mean = divisor = clip = None
-        if self._filter is not None:
-            f_mean, f_std, f_clip = self._filter
-            dim = self.observation_space.shape[0]
-            # As `normalize`: x − mean (if de-meaned), / (std + SMALL_NUMBER) (if de-stded).
-            mean = np.zeros(dim) if f_mean is None else np.asarray(f_mean, np.float64)
-            divisor = np.ones(dim) if f_std is None else np.asarray(f_std, np.float64) + SMALL_NUMBER
-            clip = float(f_clip) if f_clip else None
-        return learned.build(
-            net["layers"],
-            net["activation"],
-            net["output"],
-            net["action_low"],
-            net["action_high"],
-            mean,
-            divisor,
-            clip,
-            self.name,
-        )
-
-    def _load_filter(self, connector_path: Path):
-        """(mean, std, clip) of the checkpoint's MeanStdFilter, or None if it has none; sets
-        ``observation_space`` to the env's (the pipeline's input)."""
-        from ray.rllib.connectors.connector_pipeline_v2 import ConnectorPipelineV2
-        from ray.rllib.connectors.env_to_module import MeanStdFilter
-        from ray.rllib.utils.filter import RunningStat
-
-        pipeline = ConnectorPipelineV2.from_checkpoint(connector_path)
-        if pipeline.input_observation_space is not None:
-            self.observation_space = pipeline.input_observation_space
-        pieces = [c for c in pipeline.connectors if isinstance(c, MeanStdFilter)]
-        if not pieces:
-            return None
-        state = pieces[0].get_state()
-        if len(state) != 1:
-            raise ValueError(f"{connector_path}: a multi-agent MeanStdFilter is not supported by RLlibPolicy")
-        (agent,) = state.values()
-        stats = agent["running_stats"]
-        if len(stats) != 1:
-            raise ValueError(f"{connector_path}: a MeanStdFilter over a nested observation space is not supported")
-        rs = RunningStat.from_state(stats[0])
-        mean = rs.mean if agent["de_mean_to_zero"] else None
-        std = rs.std if agent["de_std_to_one"] else None
-        return mean, std, agent["clip_by_value"]
-
-    def normalize(self, obs) -> np.ndarray:
-        """``obs`` (one or a batch) as the module sees it: through the frozen filter,
-        element for element as RLlib's ``MeanStdFilter(update=False)``."""
-        from ray.rllib.utils.numpy import SMALL_NUMBER
-
-        x = np.asarray(obs, dtype=np.float32)
-        if self._filter is None:
-            return x
-        mean, std, clip = self._filter
-        if mean is not None:
-            x = x - mean
-        if std is not None:
-            x = x / (std + SMALL_NUMBER)
-        if clip:
-            x = np.clip(x, -clip, clip)
-        return x.astype(np.float32)
-
-    def reset(self, seed: int | None = None) -> None:
-        """Nothing to reset (a feed-forward policy)."""
-
-    def act(self, obs) -> np.ndarray:
-        """The deterministic action for one observation (shape ``(obs_dim,)`` →
-        ``(act_dim,)``) or a batch (``(n, obs_dim)`` → ``(n, act_dim)``): through the Rust
-        path when ``inference == "rust"``, else torch (:meth:`torch_act`)."""
-        if self.native is not None:
-            return self.native.act(obs)
-        return self.torch_act(obs)
-
-    def torch_act(self, obs) -> np.ndarray:
-        """RLlib's own explore=False path through torch (float32, CPU-dependent rounding)."""
-        import torch
-        from ray.rllib.utils.spaces.space_utils import unsquash_action
-
-        x = self.normalize(obs)
-        single = x.ndim == len(self.observation_space.shape)
-        batch = x[None] if single else x
-        with torch.no_grad():
-            out = self.module.forward_inference({self._obs_key: torch.from_numpy(np.ascontiguousarray(batch))})
-            dist = self._dist_cls.from_logits(out[self._logits_key]).to_deterministic()
-            a = dist.sample().numpy()
-        a = np.asarray(unsquash_action(a, self.action_space), dtype=self.action_space.dtype)
-        return a[0] if single else a
-
-
 # --- training -----------------------------------------------------------------------------
 
 
@@ -353,11 +93,6 @@ def _plot_progress(rows: list[dict], png: Path, title: str) -> None:
     fig.tight_layout()
     fig.savefig(png)
     plt.close(fig)
-
-
-#: The record of the environment kwargs inside an RLlib checkpoint (see
-#: :data:`ultraspine.learned.RECORDED_KWARGS`).
-RLLIB_METADATA = "ultraspine_env.json"
 
 
 def build_config(
@@ -577,7 +312,7 @@ def train(
         f"--n-envs {envs_per_runner} --seed {seed} --out {out}",
     }
     if evaluate:
-        from .cli import shipped_result
+        from .evaluation import shipped_result
 
         result.update(shipped_result(f"rllib:{ckpt}", task))
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
@@ -593,7 +328,6 @@ def cmd_train_rllib(args) -> int:
     if args.resume:
         print("ultraspine train: error: --resume is not supported with --backend rllib", file=sys.stderr)
         return 2
-    from .cli import _threads
 
     envs_per_runner = args.n_envs if args.n_envs else 4
     command = (
@@ -606,7 +340,7 @@ def cmd_train_rllib(args) -> int:
     )
     try:
         require_ray()
-        _threads(args.threads)
+        set_threads(args.threads)
         result = train(
             task=args.task,
             timesteps=args.timesteps,

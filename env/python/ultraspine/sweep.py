@@ -300,7 +300,7 @@ def _run_local(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar, policies: d
 
 
 def _run_ray(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar, address: str | None) -> None:
-    from .rllib import connect, require_ray
+    from .raycluster import connect, require_ray
 
     ray = require_ray()
     if not ray.is_initialized():
@@ -417,7 +417,7 @@ def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | N
 def main(args) -> int:
     """``ultraspine bench --sweep FILE`` / ``ultraspine bench ... --ray``."""
     from . import _core
-    from .rllib import RayConnectionError, RayUnavailableError
+    from .raycluster import RayConnectionError, RayUnavailableError
 
     try:
         if args.sweep:

@@ -1,0 +1,114 @@
+"""Evaluating a policy the way shipped numbers are made: through the benchmark's episode
+runner (:mod:`ultraspine.bench`), so the metrics are the benchmark's own; the evaluated part
+of a shipped ``result.json``, and the table of shipped policies generated from those files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+#: The metrics a ``result.json`` records for each policy (from the benchmark's summary).
+RESULT_KEYS = (
+    "episodes",
+    "top_rms_position_error_m",
+    "top_max_position_error_m",
+    "top_final_position_error_m",
+    "top_rms_angle_error_rad",
+)
+
+#: The baselines a ``result.json`` compares a learned policy with, per task.
+RESULT_BASELINES = {
+    "bend2d": ("feedforward", "reference-mpc", "smoothing-mpc"),
+    "bend3d": ("feedforward", "reference-mpc"),
+}
+
+
+def evaluate(spec: str, task: str, episodes: int = 1, seed: int = 0, inference: str = "auto") -> dict:
+    """``spec`` (any ``--policy`` of the benchmark) on ``task`` through the benchmark's episode
+    runner: the :data:`RESULT_KEYS` of its summary, and ``inference`` for a learned policy."""
+    from .bench import resolve, run_policy
+
+    resolved = resolve(spec, task, inference=inference)
+    summary = run_policy(task, spec, episodes=episodes, seed=seed, resolved=resolved).summary()
+    out = {k: summary[k] for k in RESULT_KEYS}
+    if "inference" in summary:
+        out["inference"] = summary["inference"]
+    return out
+
+
+def shipped_result(spec: str, task: str, episodes: int = 1, seed: int = 0) -> dict:
+    """The evaluated part of a shipped ``result.json``: the policy, the task's baselines and
+    the ratios to the reference MPC (every number deterministic, on any CPU)."""
+    result = {"policy": evaluate(spec, task, episodes, seed)}
+    for name in RESULT_BASELINES[task]:
+        result[name] = evaluate(name, task, episodes, seed)
+    ref = result["reference-mpc"]
+    result["ratio_to_reference_mpc"] = {
+        "top_rms_position_error": result["policy"]["top_rms_position_error_m"] / ref["top_rms_position_error_m"],
+        "top_rms_angle_error": result["policy"]["top_rms_angle_error_rad"] / ref["top_rms_angle_error_rad"],
+    }
+    return result
+
+
+#: The markers around the generated table of shipped policies in a Markdown file.
+TABLE_MARKERS = ("<!-- shipped-policies:begin (make policy-results) -->", "<!-- shipped-policies:end -->")
+
+
+def _length(m: float) -> str:
+    return f"{m * 1e6:.3g} µm" if m < 1e-4 else f"{m * 1e3:.3g} mm"
+
+
+def policy_table(results: dict[str, dict]) -> str:
+    """The Markdown table of shipped policies (``results``: task → its result.json), every
+    number from the files."""
+    names = {"reference-mpc": "reference-input MPC", "smoothing-mpc": "smoothing MPC", "feedforward": "feedforward"}
+    lines = [
+        "| task | policy | RMS position error | RMS angle error | inference | training |",
+        "|---|---|---:|---:|---|---|",
+    ]
+    for task, r in results.items():
+        p = r["policy"]
+        minutes = r["train_wall_time_s"] / 60
+        lines.append(
+            f"| {task} | {r['algo'].upper()} (`policies/{task}`) | {_length(p['top_rms_position_error_m'])} "
+            f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {p['inference']} "
+            f"| {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min (`make train-{task}`) |"
+        )
+        for name in RESULT_BASELINES[task]:
+            b = r[name]
+            lines.append(
+                f"| {task} | {names[name]} | {_length(b['top_rms_position_error_m'])} "
+                f"| {b['top_rms_angle_error_rad'] * 1e3:.3g} mrad | | |"
+            )
+    return "\n".join(lines)
+
+
+def shipped_results(policies: str | Path) -> dict[str, dict]:
+    """task → the ``result.json`` of every shipped policy under ``policies`` (task order)."""
+    return {t: json.loads((Path(policies) / t / "result.json").read_text()) for t in RESULT_BASELINES}
+
+
+def write_policy_table(markdown: str | Path, policies: str | Path) -> None:
+    """Replace the table between :data:`TABLE_MARKERS` in ``markdown`` with
+    :func:`policy_table` of the ``result.json`` files under ``policies``."""
+    markdown = Path(markdown)
+    results = shipped_results(policies)
+    text = markdown.read_text()
+    begin, end = TABLE_MARKERS
+    head, sep, rest = text.partition(begin)
+    _, sep2, tail = rest.partition(end)
+    if not sep or not sep2:
+        raise ValueError(f"{markdown} has no {begin} ... {end} markers")
+    markdown.write_text(f"{head}{begin}\n{policy_table(results)}\n{end}{tail}")
+
+
+__all__ = [
+    "RESULT_KEYS",
+    "RESULT_BASELINES",
+    "TABLE_MARKERS",
+    "evaluate",
+    "shipped_result",
+    "shipped_results",
+    "policy_table",
+    "write_policy_table",
+]
