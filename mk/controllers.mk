@@ -26,5 +26,6 @@ EXTRA_TESTS += test-controllers-heavy
 EXTRA_BENCHES += bench-controllers
 
 .PHONY: test-controllers-heavy
+# The ten-seed noise statistics of acc2017 (6 minutes) run in test-controllers-release only.
 test-controllers-heavy:
-	$(CARGO) test --release -p ultraspine-controllers -- --ignored
+	$(CARGO) test --profile heavy-test -p ultraspine-controllers -- --ignored --skip over_ten_seeds
