@@ -212,6 +212,8 @@ def run_episode(
     name: str | None = None,
     progress: Callable[[int], Any] | None = None,
     progress_every: int = 10,
+    plant_params: dict[str, float] | None = None,
+    model_params: dict[str, float] | None = None,
 ) -> dict[str, Any]: ...
 def summarize(seed: int, metrics_json: Sequence[str], act_times_s: Sequence[_F64]) -> str: ...
 def compute_metrics(
