@@ -90,8 +90,13 @@ pub struct Diagnostics {
     pub status: SolveStatus,
     /// Interior-point iterations (0 for baselines).
     pub iterations: u32,
-    /// Time spent in the QP solver, s (0 for baselines).
+    /// Time spent in the QP solver's iterations, s (0 for baselines). Excludes the solver's
+    /// one-off setup (clarabel's own `solve_time` includes it), see `setup_time_s`.
     pub solve_time_s: f64,
+    /// Time spent building or updating the QP data in this call (assembly, clarabel's setup
+    /// or in-place update), s (0 for baselines). Absent in older records: 0.
+    #[serde(default)]
+    pub setup_time_s: f64,
     /// Whole `act` call (linearisation, QP update, solve, fallback), s.
     pub act_time_s: f64,
     /// Whether the action is a fallback (shifted previous plan or held input) because the
@@ -109,6 +114,7 @@ impl Diagnostics {
             status: SolveStatus::NotApplicable,
             iterations: 0,
             solve_time_s: 0.0,
+            setup_time_s: 0.0,
             act_time_s,
             fallback: false,
             max_slack: 0.0,

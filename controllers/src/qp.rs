@@ -166,6 +166,30 @@ impl Assembly {
         self.n_eq + self.n_ineq
     }
 
+    /// Change variables to x = D x̃ + o (D = diag(`d`)): the same optimum in variables whose
+    /// magnitudes and costs are of order one. P̃ = D P D, q̃ = D (q + P o), Ã = A D,
+    /// b̃ = b − A o; the pattern is unchanged (every triplet is rescaled in place).
+    pub fn change_variables(&mut self, d: &[f64], o: &[f64]) {
+        debug_assert!(d.len() == self.n_vars && o.len() == self.n_vars);
+        // q + P o with P symmetric, given by its upper-triangle triplets (duplicates summed).
+        for ((&r, &c), &v) in self.p.rows.iter().zip(&self.p.cols).zip(&self.p.vals) {
+            self.q[r] += v * o[c];
+            if r != c {
+                self.q[c] += v * o[r];
+            }
+        }
+        for ((&r, &c), v) in self.p.rows.iter().zip(&self.p.cols).zip(self.p.vals.iter_mut()) {
+            *v *= d[r] * d[c];
+        }
+        for (q, &di) in self.q.iter_mut().zip(d) {
+            *q *= di;
+        }
+        for ((&r, &c), v) in self.a.rows.iter().zip(&self.a.cols).zip(self.a.vals.iter_mut()) {
+            self.b[r] -= *v * o[c];
+            *v *= d[c];
+        }
+    }
+
     pub fn cones(&self) -> Vec<SupportedConeT<f64>> {
         let mut cones = Vec::new();
         if self.n_eq > 0 {
@@ -280,6 +304,9 @@ pub(crate) struct SolveInfo {
     pub status: SolveStatus,
     pub iterations: u32,
     pub solve_time_s: f64,
+    /// Time of the data's setup before this solve: clarabel's `DefaultSolver::new` for a new
+    /// solver, else the last in-place update.
+    pub setup_time_s: f64,
 }
 
 /// A clarabel solver built once and updated in place.
@@ -292,10 +319,13 @@ pub(crate) struct QpSolver {
     b: Vec<f64>,
     n_eq: usize,
     solver: DefaultSolver<f64>,
+    /// Setup time of the data the next solve sees (construction or last update), s.
+    setup_time_s: f64,
 }
 
 impl QpSolver {
     pub fn new(asm: &Assembly, options: &SolverOptions) -> Result<Self, ControlError> {
+        let t0 = std::time::Instant::now();
         let n = asm.n_vars;
         let m = asm.n_rows();
         let p_pattern = Pattern::new(n, n, &asm.p);
@@ -317,11 +347,13 @@ impl QpSolver {
             b: asm.b.clone(),
             n_eq: asm.n_eq,
             solver,
+            setup_time_s: t0.elapsed().as_secs_f64(),
         })
     }
 
     /// Overwrite the data with a new assembly of the same pattern (P only if it changed).
     pub fn update(&mut self, asm: &Assembly) -> Result<(), ControlError> {
+        let t0 = std::time::Instant::now();
         let mut p_new = Vec::with_capacity(self.p_vals.len());
         self.p_pattern.values(&asm.p, &mut p_new);
         let map = |e: clarabel::solver::DataUpdateError| ControlError::QpSetup(e.to_string());
@@ -335,16 +367,22 @@ impl QpSolver {
         self.b.copy_from_slice(&asm.b);
         self.solver.update_q(&self.q).map_err(map)?;
         self.solver.update_b(&self.b).map_err(map)?;
+        self.setup_time_s = t0.elapsed().as_secs_f64();
         Ok(())
     }
 
     pub fn solve(&mut self) -> SolveInfo {
+        // clarabel's `solve_time` counts its setup (the `DefaultSolver::new` of the first step)
+        // in every solve: time the solve itself.
+        let t0 = std::time::Instant::now();
         self.solver.solve();
+        let solve_time_s = t0.elapsed().as_secs_f64();
         let s = &self.solver.solution;
         SolveInfo {
             status: SolveStatus::from_clarabel(s.status),
             iterations: s.iterations,
-            solve_time_s: s.solve_time,
+            solve_time_s,
+            setup_time_s: self.setup_time_s,
         }
     }
 

@@ -26,7 +26,11 @@
 //! the linear price ρ per metre or radian of violation (an exact penalty: ρ is far above
 //! the multipliers, which are of the order of the normalised tracking gradient). Dividing by W
 //! leaves the optimum unchanged and keeps clarabel away from the spurious `DualInfeasible` of
-//! the raw 25^10 range; the whole objective is further multiplied by `cost_scale`.
+//! the raw 25^10 range; the whole objective is further multiplied by `cost_scale`. clarabel
+//! solves it in shifted and scaled variables (states from the reference, inputs from
+//! u_{t−1}, slacks in units of their price; the same optimum, see `Scaling`), without which
+//! its stopping tolerance left the applied inputs up to 3.6 mm from the optimum and the closed
+//! loop changed by 2 mm under one-ulp perturbations of the state (issue 11).
 //!
 //! Two additions to the seed, both needed on the physical model (measured on `bend3d-paper`:
 //! without them the top vertebra's RMS error is 3.2 cm, with them 0.25 cm at T_min = 1 N and
@@ -288,6 +292,10 @@ pub struct SmoothingMpc {
     core: MpcCore,
     asm: Assembly,
     qp: QpSolver,
+    /// The QP's change of variables x = D x̃ + o of the last assembly ([`Scaling`]).
+    scaling: Scaling,
+    /// The last solution in the original variables (u in m, x in m / rad, slacks in m / rad).
+    solution: Vec<f64>,
     /// The original ACC 2017 LP (formulation `acc2017-lp`), which then acts instead.
     legacy: Option<Box<Acc2017Lp>>,
 }
@@ -301,6 +309,8 @@ impl SmoothingMpc {
         let mut asm = Assembly::default();
         let m = core.linearize(&task.initial_state);
         assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
+        let mut scaling = Scaling::default();
+        scaling.apply(&config, &core, &mut asm, task, 0);
         let qp = QpSolver::new(&asm, &config.solver)?;
         let legacy = match config.formulation {
             SmoothingFormulation::Quadratic => None,
@@ -316,6 +326,8 @@ impl SmoothingMpc {
             core,
             asm,
             qp,
+            scaling,
+            solution: Vec::new(),
             legacy,
         })
     }
@@ -325,7 +337,8 @@ impl SmoothingMpc {
         &self.config
     }
 
-    /// The QP as last updated (for a fresh solve or inspection).
+    /// The QP as last updated (for a fresh solve or inspection), in its scaled variables
+    /// x̃ (see the module docs; [`SmoothingMpc::applied_input`] maps a solution back).
     pub fn problem(&self) -> QpProblem {
         self.qp.problem()
     }
@@ -340,8 +353,9 @@ impl SmoothingMpc {
         self.qp.stats()
     }
 
-    /// The primal solution of the last solve (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`;
-    /// formulation `acc2017-lp`: N − 1 stages, then the epigraph variables).
+    /// The primal solution of the last solve in the scaled variables of
+    /// [`SmoothingMpc::problem`] (layout: `[u_0, x_1, …, u_{N−1}, x_N, extras]`; formulation
+    /// `acc2017-lp`: N − 1 stages, then the epigraph variables).
     pub fn last_solution(&self) -> &[f64] {
         match &self.legacy {
             Some(l) => l.last_solution(),
@@ -349,9 +363,92 @@ impl SmoothingMpc {
         }
     }
 
+    /// The input u_0 that `act` would apply from a solution `x` of [`SmoothingMpc::problem`]
+    /// (e.g. a fresh solve at other tolerances), clamped to the box as `act` does.
+    pub fn applied_input(&self, x: &[f64]) -> Vec<f64> {
+        let l = self.core.layout;
+        let x = self.scaling.unscale(x);
+        (0..l.nu)
+            .map(|j| x[l.u(0, j)].clamp(self.core.u_lo[j], self.core.u_hi[j]))
+            .collect()
+    }
+
     /// The last solve's plan: inputs u_0..u_{N−1} and predicted states x_1..x_N.
     pub fn last_plan(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-        self.core.split_plan(self.qp.x())
+        self.core.split_plan(&self.solution)
+    }
+}
+
+/// The change of variables x = D x̃ + o under which the smoothing MPC's QP is solved (the same
+/// optimum, well scaled for the interior point; issue 11).
+///
+/// clarabel stops when its residuals are below `tolerance` relative to the largest of ‖q‖,
+/// ‖Px‖, ‖Aᵀz‖ (dual) and ‖b‖, ‖Ax‖ (primal). In the original variables ‖q‖ is dominated by
+/// the slack prices (`cost_scale · slack_penalty` = 1e7) and by the tracking gradients
+/// −2 w r at the reference (r up to 0.3 m), while the inputs that hardly move the weighted
+/// states have a curvature of only 2 ε · `cost_scale` = 2e-2: a dual residual of 1e-8 · 1e7
+/// there is an input error of up to metres, bounded only by the constraints, and was
+/// measured as 0.6-1 mm. So:
+/// * states are measured from the reference, x = r_{t+k} + x̃, and inputs from the last
+///   applied input, u = u_{t−1} + ũ: the linear costs are then the small state-change terms
+///   and the right-hand sides are the one-step prediction mismatches, so both the residual
+///   norms and the tolerance they are compared with are set by what is being optimised;
+/// * each slack σ, γ is measured in units of 1 / (`cost_scale · slack_penalty`), so its price
+///   is 1 instead of 1e7 (its constraint coefficients become 1e-7: the same rows).
+///
+/// With the implied bounds on the epigraph variables τ_k (see [`assemble`]) this is the whole
+/// change: measured on `bend3d-paper` (n = 3) against a fresh clarabel solve of the same QP at
+/// tolerance 1e-12, the applied input is within 5.1e-5 m at every step (3.6e-3 m before),
+/// in 15.1 interior-point iterations per step (17.2 before), and moving the state by one ulp
+/// after every control period moves the closed loop's top RMS by 3e-9 m (2.2e-3 m before;
+/// `controllers/tests/qp_accuracy.rs`). No term was dropped: the smallest, the w8 term of
+/// ‖u_k − u_{k−1}‖∞ at a normalised price of 1e-14, moves the optimum by at most
+/// 2 √N 1e-14 / (2 ε) ≈ 3e-8 m (its gradient over the regulariser's curvature), which is
+/// above the double-precision round-off of the inputs (≈ 3e-17 m).
+#[derive(Clone, Debug, Default)]
+struct Scaling {
+    d: Vec<f64>,
+    o: Vec<f64>,
+}
+
+impl Scaling {
+    /// Compute D and o for the assembly of step `t` and change its variables.
+    fn apply(&mut self, cfg: &SmoothingMpcConfig, core: &MpcCore, asm: &mut Assembly, task: &Task, t: usize) {
+        let l = core.layout;
+        let e = Extras {
+            base: l.n_core(),
+            n: l.n,
+        };
+        self.d.clear();
+        self.d.resize(e.total(), 1.0);
+        self.o.clear();
+        self.o.resize(e.total(), 0.0);
+        for k in 0..l.n {
+            for j in 0..l.nu {
+                self.o[l.u(k, j)] = core.u_prev[j];
+            }
+            let r = task.reference.state(t + k + 1);
+            for i in 0..l.ns {
+                self.o[l.x(k + 1, i)] = r[i];
+            }
+        }
+        let price = cfg.cost_scale * cfg.slack_penalty;
+        if price > 0.0 {
+            for k in 1..=l.n {
+                self.d[e.sigma(k)] = 1.0 / price;
+                self.d[e.gamma(k)] = 1.0 / price;
+            }
+        }
+        asm.change_variables(&self.d, &self.o);
+    }
+
+    /// x = D x̃ + o.
+    fn unscale(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .zip(&self.d)
+            .zip(&self.o)
+            .map(|((x, d), o)| d * x + o)
+            .collect()
     }
 }
 
@@ -471,6 +568,18 @@ fn assemble(
         }
     }
     asm.ineq(&[(e.tau(0), 1.0)], cfg.input_step_limit);
+    // The spread limits bound every later input change, ‖u_k − u_{k−1}‖∞ ≤ lim_k + lim_{k−1}
+    // (lim_0 = 0): implied rows, which leave the optimum unchanged (τ_k is priced, so it is
+    // the ‖·‖∞ at the optimum) but stop the near-free τ_k (price ~1e-14 after normalisation)
+    // from drifting to ~700 in the interior point.
+    let spread = |k: usize| match k {
+        0 => 0.0,
+        k if k + 1 == l.n => cfg.final_input_spread_limit,
+        _ => cfg.input_spread_limit,
+    };
+    for k in 1..l.n {
+        asm.ineq(&[(e.tau(k), 1.0)], spread(k) + spread(k - 1));
+    }
     // ‖u_k − u_0‖∞ ≤ w2 (k < N−1), ≤ w3 (k = N−1).
     for k in 1..l.n {
         let lim = if k + 1 == l.n {
@@ -551,6 +660,8 @@ impl Policy for SmoothingMpc {
                 obs.task,
                 obs.step,
             );
+            self.scaling
+                .apply(&self.config, &self.core, &mut self.asm, obs.task, obs.step);
             self.qp.update(&self.asm)?;
             let i = self.qp.solve();
             let ok = i.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
@@ -563,8 +674,7 @@ impl Policy for SmoothingMpc {
             if !ok {
                 break;
             }
-            sol.clear();
-            sol.extend_from_slice(self.qp.x());
+            sol = self.scaling.unscale(self.qp.x());
             let l = self.core.layout;
             lin_u = (0..l.nu).map(|j| sol[l.u(0, j)]).collect();
         }
@@ -576,13 +686,15 @@ impl Policy for SmoothingMpc {
         let (rest_lengths, max_slack) = if solved {
             let x = &sol;
             let slack = (1..=l.n).map(|k| x[e.sigma(k)].max(x[e.gamma(k)])).fold(0.0, f64::max);
-            (self.core.accept(x), slack)
+            let u = self.core.accept(x);
+            self.solution.clone_from(&sol);
+            (u, slack)
         } else {
             (self.core.fallback(), 0.0)
         };
-        let (status, iterations, solve_time_s) = match info {
-            Some(i) => (i.status, i.iterations, i.solve_time_s),
-            None => (SolveStatus::NumericalTrouble, 0, 0.0),
+        let (status, iterations, solve_time_s, setup_time_s) = match info {
+            Some(i) => (i.status, i.iterations, i.solve_time_s, i.setup_time_s),
+            None => (SolveStatus::NumericalTrouble, 0, 0.0, 0.0),
         };
         Ok(Action {
             rest_lengths,
@@ -590,6 +702,7 @@ impl Policy for SmoothingMpc {
                 status,
                 iterations,
                 solve_time_s,
+                setup_time_s,
                 act_time_s: elapsed(t0),
                 fallback: !solved,
                 max_slack,

@@ -290,6 +290,7 @@ impl Tcst2018Mpc {
                 status: info.map_or(SolveStatus::NumericalTrouble, |i| i.status),
                 iterations: info.map_or(0, |i| i.iterations),
                 solve_time_s: info.map_or(0.0, |i| i.solve_time_s),
+                setup_time_s: info.map_or(0.0, |i| i.setup_time_s),
                 act_time_s: elapsed(t0),
                 fallback: !solved,
                 max_slack: 0.0,
