@@ -136,9 +136,12 @@ pub struct SmoothingMpcConfig {
     #[serde(with = "crate::config::optional")]
     pub taut_min_tension: Option<f64>,
     /// Price of the state-constraint slacks per m or rad of violation (before `cost_scale`).
-    /// Default 1e3. (10 is still an exact penalty and saves 2-3 of the ~17 interior-point
-    /// iterations, but the closed loop amplifies the ~1e-7 change of each solution: `bend3d`
-    /// top RMS 0.036 → 0.010 cm, `bend3d-paper` 0.372 → 0.363 cm; so the default is kept.)
+    /// Default 10: an exact penalty (far above the multipliers; on `bend3d-paper` without
+    /// noise the closed loop is the one of 1e3 to 4 digits, in 13.5 instead of 15.1
+    /// interior-point iterations per step), and under the §8 noise, where the soft
+    /// constraints do bind, it gives 0.41 / 0.57 / 0.41 cm top RMS on seeds 1-3 against
+    /// 0.41 / 0.63 / 0.41 cm with 1e3. (1e3 was the default while the solver's inexactness,
+    /// amplified by the closed loop, made the price look like it moved the loop; issue 11.)
     pub slack_penalty: f64,
     /// Factor on the whole (normalised) objective. Default 1e4.
     pub cost_scale: f64,
@@ -182,7 +185,7 @@ impl Default for SmoothingMpcConfig {
             u_max: 0.3,
             nominal_box: None,
             taut_min_tension: Some(20.0),
-            slack_penalty: 1e3,
+            slack_penalty: 10.0,
             cost_scale: 1e4,
             weight_floor: 0.0,
             shrink_at_end: true,
@@ -398,9 +401,10 @@ impl SmoothingMpc {
 ///
 /// With the implied bounds on the epigraph variables τ_k (see [`assemble`]) this is the whole
 /// change: measured on `bend3d-paper` (n = 3) against a fresh clarabel solve of the same QP at
-/// tolerance 1e-12, the applied input is within 5.1e-5 m at every step (3.6e-3 m before),
-/// in 15.1 interior-point iterations per step (17.2 before), and moving the state by one ulp
-/// after every control period moves the closed loop's top RMS by 3e-9 m (2.2e-3 m before;
+/// tolerance 1e-12, the applied input is within 1.2e-4 m at every step (3.6e-3 m before; most
+/// steps ~2e-6 m), in 13.5 interior-point iterations per step (17.2 before, with the former
+/// slack price 1e3; 15.1 scaled at 1e3, where the worst input was 5.1e-5 m off), and moving the state by one ulp after every control period moves the
+/// closed loop's top RMS by 1.8e-9 m (2.2e-3 m before;
 /// `controllers/tests/qp_accuracy.rs`). No term was dropped: the smallest, the w8 term of
 /// ‖u_k − u_{k−1}‖∞ at a normalised price of 1e-14, moves the optimum by at most
 /// 2 √N 1e-14 / (2 ε) ≈ 3e-8 m (its gradient over the regulariser's curvature), which is

@@ -28,7 +28,7 @@ fn top_errors(task: &Task, states: &[Vec<f64>]) -> Vec<f64> {
 fn smoothing_mpc_beats_the_published_3d_run_with_and_without_noise() {
     let task = Task::new(TaskName::Bend3dPaper, 3).unwrap();
     // Published: 0.49 cm without noise, 0.60 cm with. Reached (default 20 N taut margin):
-    // 0.37 cm without, 0.41-0.51 cm with noise seeds 1-3.
+    // 0.36 cm without, 0.41-0.57 cm with noise seeds 1-3.
     for (seed, bound) in [(None, 0.0045), (Some(1), 0.0055), (Some(2), 0.0058), (Some(3), 0.0055)] {
         let mut mpc = SmoothingMpc::new(&task, SmoothingMpcConfig::default()).unwrap();
         let options = RunOptions {
