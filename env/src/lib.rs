@@ -14,7 +14,7 @@
 //! * `run_episode`, `summarize`, `compute_metrics` ([`bench`]): the benchmark's episodes,
 //!   for every kind of policy, through the controllers crate's runner.
 //!
-//! Every core error becomes a Python exception in one place ([`errors::to_py`]); nothing
+//! Every core error becomes a Python exception in one place (`errors::to_py`); nothing
 //! here panics across the FFI boundary.
 
 mod bench;
