@@ -29,7 +29,7 @@ DPI = 100
 #: What each task is (the report's note).
 TASK_NOTES = {
     "bend2d": "2D spine (one moving vertebra), physical model, default timing: a 0.5 s minimum-jerk "
-    "bend to 0.1 rad and a 0.1 s hold, one control step per millisecond.",
+    "bend along an arc of radius 0.1 m to -π/16 rad and a 0.1 s hold, one control step per millisecond.",
     "bend3d": "3D spine, physical model, default timing: a 0.5 s minimum-jerk bend and a 0.1 s hold, "
     "one control step per millisecond.",
     "bend2d-paper": "2D spine, physical model, the TCST 2018 paper's timing: 399 control steps of 10 µs "
