@@ -25,3 +25,19 @@ bench-demo: env-develop $(PD_PLUGIN)
 	$(BENCH) --task bend3d-paper $(BUILTIN_POLICIES) --out $(OUT)
 
 EXTRA_DEMOS += bench-demo
+
+# Every shipped number, regenerated: the benchmark on every task (the demo's runs and the
+# legacy tasks), the original controllers' reproductions (one episode without noise; ten
+# seeds with the §8 noise), the shipped policies' result.json files and env/README.md's table
+# (policy-results), then the README's generated tables and figures (ultraspine.shipped).
+# About 25 minutes on 2 cores, once built.
+SHIPPED := $(OUT)/shipped
+.PHONY: shipped-numbers
+shipped-numbers: env-develop $(PD_PLUGIN) policy-results
+	$(MAKE) --no-print-directory bench-demo OUT=$(SHIPPED) PD_PLUGIN=$(PD_PLUGIN)
+	for t in bend2d-legacy bend3d-legacy; do $(BENCH) --task $$t $(BUILTIN_POLICIES) --out $(SHIPPED) || exit 1; done
+	$(BENCH) --task bend2d-legacy --policy reference-mpc@tcst2018 --out $(SHIPPED)/reproduction
+	$(BENCH) --task bend3d-legacy --policy smoothing-mpc@acc2017 --out $(SHIPPED)/reproduction
+	$(BENCH) --task bend2d-legacy --policy reference-mpc@tcst2018 --noise --episodes 10 --out $(SHIPPED)/reproduction-noise
+	$(BENCH) --task bend3d-legacy --policy smoothing-mpc@acc2017 --noise --episodes 10 --out $(SHIPPED)/reproduction-noise
+	$(PY) -m ultraspine.shipped --out $(SHIPPED) --readme README.md --figures docs/figures

@@ -61,8 +61,8 @@ pub use policy::{Action, Diagnostics, Observation, Policy, SolveStatus};
 pub use qp::{QpProblem, QpStats, SolverOptions};
 pub use reference_mpc::{ReferenceFormulation, ReferenceMpc, ReferenceMpcConfig};
 pub use runner::{
-    ConstraintLimits, Episode, Metrics, RunError, RunOptions, Summary, SummaryError, compute_metrics, run_episode,
-    run_episode_on_plant, run_episode_with, summarize,
+    ConstraintLimits, Episode, Metrics, RunError, RunOptions, Summary, SummaryError, TrackingErrors, compute_metrics,
+    run_episode, run_episode_on_plant, run_episode_with, summarize,
 };
 pub use smoothing_mpc::{SmoothingFormulation, SmoothingMpc, SmoothingMpcConfig};
 

@@ -2,7 +2,7 @@
 //! linearisation, the affine dynamics rows, the input box, and the plan/fallback memory.
 
 use nalgebra::DMatrix;
-use ultraspine_core::{Linearization, ModelKind, SpineModel, Task};
+use ultraspine_core::{Linearization, SpineModel, StateLayout, Task};
 
 use crate::error::ControlError;
 use crate::policy::check_task_shape;
@@ -128,70 +128,12 @@ fn check_shape(what: &'static str, m: &DMatrix<f64>, rows: usize, cols: usize) -
     }
 }
 
-/// Indices into a state vector for the positions, angles and bending angle of a vertebra.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct StateIndex {
-    pub dof: usize,
-    pub n_bodies: usize,
-    pub kind: ModelKind,
-}
-
-impl StateIndex {
-    pub fn new(model: &SpineModel) -> Self {
-        Self {
-            dof: model.dof(),
-            n_bodies: model.n_bodies(),
-            kind: model.params().model,
-        }
-    }
-
-    fn base(&self, body: usize) -> usize {
-        2 * self.dof * body
-    }
-
-    /// Position coordinates of vertebra `body` (0-based): (x, z) or (x, y, z).
-    pub fn positions(&self, body: usize) -> std::ops::Range<usize> {
-        let b = self.base(body);
-        match self.kind {
-            ModelKind::Spine2d => b..b + 2,
-            ModelKind::Spine3d => b..b + 3,
-        }
-    }
-
-    /// Angle coordinates: θ, or (T, G, P).
-    pub fn angles(&self, body: usize) -> std::ops::Range<usize> {
-        let b = self.base(body);
-        match self.kind {
-            ModelKind::Spine2d => b + 2..b + 3,
-            ModelKind::Spine3d => b + 3..b + 6,
-        }
-    }
-
-    /// The height z of vertebra `body`.
-    pub fn z(&self, body: usize) -> usize {
-        let b = self.base(body);
-        match self.kind {
-            ModelKind::Spine2d => b + 1,
-            ModelKind::Spine3d => b + 2,
-        }
-    }
-
-    /// The bending angle: θ (2D) or G (3D).
-    pub fn bend(&self, body: usize) -> usize {
-        let b = self.base(body);
-        match self.kind {
-            ModelKind::Spine2d => b + 2,
-            ModelKind::Spine3d => b + 4,
-        }
-    }
-}
-
 /// Shared state of an MPC policy.
 pub(crate) struct MpcCore {
     pub model: SpineModel,
     pub substeps: usize,
     pub layout: Layout,
-    pub index: StateIndex,
+    pub index: StateLayout,
     /// Per-cable input bounds.
     pub u_lo: Vec<f64>,
     pub u_hi: Vec<f64>,
@@ -261,7 +203,7 @@ impl MpcCore {
             n: horizon,
         };
         Ok(Self {
-            index: StateIndex::new(&model),
+            index: model.layout(),
             substeps: task.params.control_substeps as usize,
             layout,
             u_lo,

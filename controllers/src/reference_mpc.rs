@@ -350,13 +350,13 @@ fn assemble(
     core.push_input_box(asm, None);
     let ix = core.index;
     for k in 1..=l.n {
-        for b in 0..ix.n_bodies {
+        for b in 0..ix.vertebrae() {
             // −z_b + z_{b−1} − σ_k ≤ −h_min
-            let zb = l.x(k, ix.z(b));
+            let zb = l.x(k, ix.height(b));
             if b == 0 {
                 asm.ineq(&[(zb, -1.0), (sigma(k), -1.0)], -cfg.min_height);
             } else {
-                let zl = l.x(k, ix.z(b - 1));
+                let zl = l.x(k, ix.height(b - 1));
                 asm.ineq(&[(zb, -1.0), (zl, 1.0), (sigma(k), -1.0)], -cfg.min_height);
             }
         }
@@ -444,10 +444,10 @@ fn assemble_condensed(
     let mut row: Vec<(usize, f64)> = Vec::with_capacity(nv + 1);
     for (k, (sk, mk)) in stages.iter().enumerate() {
         let k = k + 1;
-        for b in 0..ix.n_bodies {
+        for b in 0..ix.vertebrae() {
             // −(z_b − z_{b−1})(s_k + M_k u) − σ_k ≤ −h_min
-            let zb = ix.z(b);
-            let zl = (b > 0).then(|| ix.z(b - 1));
+            let zb = ix.height(b);
+            let zl = (b > 0).then(|| ix.height(b - 1));
             row.clear();
             for v in 0..nv {
                 let coef = -mk[(zb, v)] + zl.map_or(0.0, |zl| mk[(zl, v)]);

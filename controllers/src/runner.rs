@@ -6,10 +6,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
-use ultraspine_core::{HALF_HEIGHT, Spine, SpineError, SpineModel, SpineParams, Task};
+use ultraspine_core::{HALF_HEIGHT, Spine, SpineError, SpineParams, Task};
 
 use crate::error::ControlError;
-use crate::mpc::StateIndex;
 use crate::policy::{Diagnostics, Observation, Policy};
 
 /// How to run an episode.
@@ -105,6 +104,8 @@ pub struct Metrics {
 pub struct Episode {
     /// States x_0..x_T (T = steps).
     pub states: Vec<Vec<f64>>,
+    /// Tracking errors of x_1..x_T, per step and vertebra.
+    pub errors: TrackingErrors,
     /// Applied rest lengths u_0..u_{T−1}.
     pub inputs: Vec<Vec<f64>>,
     /// The policy's diagnostics per step.
@@ -213,10 +214,12 @@ pub fn run_episode_on_plant(
             return Err(RunError::Stopped { step: step + 1 });
         }
     }
-    let metrics = compute_metrics(
+    let errors = TrackingErrors::of(task, &states);
+    let metrics = metrics_of_errors(
         task,
         policy.name(),
         options,
+        &errors,
         &states,
         &inputs,
         &diagnostics,
@@ -224,11 +227,52 @@ pub fn run_episode_on_plant(
     );
     Ok(Episode {
         states,
+        errors,
         inputs,
         diagnostics,
         act_times_s,
         metrics,
     })
+}
+
+/// The per-step tracking errors of an episode (every vertebra, bottom first): row k − 1 is the
+/// state x_k reached after control step k (k = 1..=T) against `task.reference.state(k)`, by
+/// [`StateLayout::tracking_error`](ultraspine_core::StateLayout::tracking_error). The episode
+/// metrics, the benchmark's `.npz` and the report's figures all derive from these.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct TrackingErrors {
+    /// Position error of each vertebra's centre, m: `[step][vertebra]`.
+    pub position_m: Vec<Vec<f64>>,
+    /// Absolute bending-angle error of each vertebra, rad: `[step][vertebra]`.
+    pub angle_rad: Vec<Vec<f64>>,
+}
+
+impl TrackingErrors {
+    /// The errors of the states x_1..x_T of `states` (x_0..x_T) against `task`'s reference.
+    pub fn of(task: &Task, states: &[Vec<f64>]) -> Self {
+        let layout = task.params.layout();
+        let mut errors = Self {
+            position_m: Vec::with_capacity(states.len().saturating_sub(1)),
+            angle_rad: Vec::with_capacity(states.len().saturating_sub(1)),
+        };
+        for (k, x) in states.iter().enumerate().skip(1) {
+            let r = task.reference.state(k);
+            let (pos, ang): (Vec<f64>, Vec<f64>) = (0..layout.vertebrae())
+                .map(|b| {
+                    let e = layout.tracking_error(b, x, r);
+                    (e.position_m, e.angle_rad)
+                })
+                .unzip();
+            errors.position_m.push(pos);
+            errors.angle_rad.push(ang);
+        }
+        errors
+    }
+
+    /// Control steps covered (T).
+    pub fn steps(&self) -> usize {
+        self.position_m.len()
+    }
 }
 
 /// Metrics of a recorded episode (`states` x_0..x_T, `inputs` u_0..u_{T−1}).
@@ -241,31 +285,48 @@ pub fn compute_metrics(
     diagnostics: &[Diagnostics],
     act_times_s: &[f64],
 ) -> Metrics {
-    let model = SpineModel::new(task.params.clone()).expect("a task's parameters are valid");
-    let ix = StateIndex::new(&model);
-    let n = ix.n_bodies;
-    let steps = states.len().saturating_sub(1);
+    let errors = TrackingErrors::of(task, states);
+    metrics_of_errors(task, policy, options, &errors, states, inputs, diagnostics, act_times_s)
+}
+
+/// [`compute_metrics`] from the episode's [`TrackingErrors`] (computed once by the runner).
+#[allow(clippy::too_many_arguments)]
+fn metrics_of_errors(
+    task: &Task,
+    policy: &str,
+    options: &RunOptions,
+    errors: &TrackingErrors,
+    states: &[Vec<f64>],
+    inputs: &[Vec<f64>],
+    diagnostics: &[Diagnostics],
+    act_times_s: &[f64],
+) -> Metrics {
+    let ix = task.params.layout();
+    let n = ix.vertebrae();
+    let steps = errors.steps();
     let mut sum_pos = vec![0.0; n];
     let mut max_pos = vec![0.0f64; n];
     let mut fin_pos = vec![0.0; n];
     let mut sum_ang = vec![0.0; n];
     let mut max_ang = vec![0.0f64; n];
     let mut fin_ang = vec![0.0; n];
-    let lim = options.limits;
-    let mut violations = 0;
-    for (k, x) in states.iter().enumerate().skip(1) {
-        let r = task.reference.state(k);
+    for (pos, ang) in errors.position_m.iter().zip(&errors.angle_rad) {
         for b in 0..n {
-            let e = ix.positions(b).map(|i| (x[i] - r[i]).powi(2)).sum::<f64>().sqrt();
-            let a = (x[ix.bend(b)] - r[ix.bend(b)]).abs();
+            let (e, a) = (pos[b], ang[b]);
             sum_pos[b] += e * e;
             sum_ang[b] += a * a;
             max_pos[b] = max_pos[b].max(e);
             max_ang[b] = max_ang[b].max(a);
             fin_pos[b] = e;
             fin_ang[b] = a;
-            let below = if b == 0 { 0.0 } else { x[ix.z(b - 1)] };
-            if x[ix.z(b)] - below < lim.min_height - lim.tolerance {
+        }
+    }
+    let lim = options.limits;
+    let mut violations = 0;
+    for x in states.iter().skip(1) {
+        for b in 0..n {
+            let below = if b == 0 { 0.0 } else { x[ix.height(b - 1)] };
+            if x[ix.height(b)] - below < lim.min_height - lim.tolerance {
                 violations += 1;
             }
         }

@@ -520,7 +520,7 @@ fn assemble(
         let wa = norm(cfg.angle_weight);
         let wc = s * norm(cfg.state_change_weight);
         let r = task.reference.state(t + k);
-        for b in 0..ix.n_bodies {
+        for b in 0..ix.vertebrae() {
             for (i, is_pos) in tracked(b) {
                 let w = s * if is_pos { wp } else { wa };
                 let xi = l.x(k, i);
@@ -598,8 +598,8 @@ fn assemble(
     }
     // Soft state-change limits and collision gaps.
     for k in 1..=l.n {
-        for b in 0..ix.n_bodies {
-            let lim = cfg.state_change_limit(b, ix.n_bodies);
+        for b in 0..ix.vertebrae() {
+            let lim = cfg.state_change_limit(b, ix.vertebrae());
             for (i, _) in tracked(b) {
                 let xi = l.x(k, i);
                 if k == 1 {
@@ -611,11 +611,11 @@ fn assemble(
                     asm.ineq(&[(xi, -1.0), (xp, 1.0), (e.sigma(k), -1.0)], lim);
                 }
             }
-            let zb = l.x(k, ix.z(b));
+            let zb = l.x(k, ix.height(b));
             if b == 0 {
                 asm.ineq(&[(zb, -1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
             } else {
-                let zl = l.x(k, ix.z(b - 1));
+                let zl = l.x(k, ix.height(b - 1));
                 asm.ineq(&[(zb, -1.0), (zl, 1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
             }
         }

@@ -8,7 +8,8 @@ const POLICY: &str = "smoothing-mpc@acc2017";
 
 /// Per-vertebra RMS of e_x (m) and e_G (rad) over the 79 steps, refx(:, k) − traj(:, k + 1).
 fn rms_ex_eg(task: &Task, ep: &Episode) -> (Vec<f64>, Vec<f64>) {
-    let n = task.params.vertebrae;
+    let layout = task.params.layout();
+    let n = layout.vertebrae();
     let steps = ep.inputs.len();
     let rms = |i: usize| {
         let s: f64 = (1..=steps)
@@ -17,8 +18,8 @@ fn rms_ex_eg(task: &Task, ep: &Episode) -> (Vec<f64>, Vec<f64>) {
         (s / steps as f64).sqrt()
     };
     (
-        (0..n).map(|b| rms(12 * b)).collect(),
-        (0..n).map(|b| rms(12 * b + 4)).collect(),
+        (0..n).map(|b| rms(layout.x_position(b))).collect(),
+        (0..n).map(|b| rms(layout.bend_angle(b))).collect(),
     )
 }
 

@@ -63,6 +63,15 @@ impl StateLayout {
         }
     }
 
+    /// Names of one vertebra's coordinates, in block order (ASCII, as in product.md):
+    /// 2D `x, z, theta`; 3D `x, y, z, T, G, P`. A velocity is named by its coordinate.
+    pub const fn coordinate_names(&self) -> &'static [&'static str] {
+        match self.model {
+            ModelKind::Spine2d => &["x", "z", "theta"],
+            ModelKind::Spine3d => &["x", "y", "z", "T", "G", "P"],
+        }
+    }
+
     /// Length of the state vector: `2 · dof · vertebrae`.
     pub const fn state_len(&self) -> usize {
         2 * self.dof_per_vertebra() * self.vertebrae
@@ -183,6 +192,19 @@ impl StateLayout {
             self.state_len()
         );
         index / (2 * self.dof_per_vertebra())
+    }
+
+    /// Which of its vertebra's coordinates a state index is, or is the rate of: its position
+    /// in [`Self::coordinate_names`]. Panics if `index` is beyond the state.
+    pub fn coordinate_of(&self, index: usize) -> usize {
+        let start = self.block_start(self.vertebra_of(index));
+        (index - start) % self.dof_per_vertebra()
+    }
+
+    /// Whether a state index is an angle or an angle's rate (units rad, rad/s), not a
+    /// position or its rate (m, m/s). Panics if `index` is beyond the state.
+    pub fn is_angle(&self, index: usize) -> bool {
+        self.coordinate_of(index) >= self.positions_per_vertebra()
     }
 
     /// Whether a state index is a velocity (the second half of its block).

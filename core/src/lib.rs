@@ -32,6 +32,7 @@ mod scalar;
 mod sim;
 mod statics;
 mod task;
+mod tracking;
 
 pub use error::{DivergenceCause, SpineError};
 pub use jacobian::Linearization;
@@ -50,3 +51,4 @@ pub use scalar::{Dual, Real};
 pub use sim::Spine;
 pub use statics::{StaticSolution, StaticsOptions};
 pub use task::{Task, TaskName};
+pub use tracking::TrackingError;

@@ -393,6 +393,8 @@ pub fn run_episode<'py>(
     d.set_item("metrics_json", metrics)?;
     d.set_item("states", rows(py, &episode.states)?)?;
     d.set_item("inputs", rows(py, &episode.inputs)?)?;
+    d.set_item("position_errors_m", rows(py, &episode.errors.position_m)?)?;
+    d.set_item("angle_errors_rad", rows(py, &episode.errors.angle_rad)?)?;
     d.set_item("references", rows(py, &task.reference.states[..=t])?)?;
     let ref_inputs: Vec<Vec<f64>> = (0..t).map(|k| task.reference_input(k).to_vec()).collect();
     d.set_item("reference_inputs", rows(py, &ref_inputs)?)?;

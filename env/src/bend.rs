@@ -16,6 +16,22 @@ pub const ANGLE_LIMIT: f64 = PI;
 /// Velocity limit, m/s and rad/s (or twice the reference's largest velocity, if larger).
 pub const VELOCITY_LIMIT: f64 = 20.0;
 
+/// The numeric entries of every step's info, in the batch's order: the single environment's
+/// `info` dict has them all but `termination_code` (it has `termination_reason` instead) and
+/// the vector environment returns each as an array.
+pub const INFO_KEYS: [&str; 10] = [
+    "reward_position",
+    "reward_angle",
+    "reward_action_rate",
+    "reward_termination",
+    "position_error",
+    "angle_error",
+    "top_position_error",
+    "top_angle_error",
+    "clipped_actions",
+    "termination_code",
+];
+
 /// Why an episode terminated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Termination {
@@ -42,6 +58,15 @@ impl Termination {
             Self::OutOfBounds => "out_of_bounds",
         }
     }
+    /// Every termination, in the order of [`Self::code`].
+    pub const ALL: [Self; 5] = [
+        Self::None,
+        Self::Collision,
+        Self::EulerSingularity,
+        Self::NonFiniteState,
+        Self::OutOfBounds,
+    ];
+
     /// A small integer code (0 = none), for batched infos.
     pub fn code(self) -> u8 {
         match self {
@@ -676,17 +701,11 @@ impl BendTask {
         let n = self.setup.n_bodies;
         let (mut pos, mut ang, mut top_pos, mut top_ang) = (0.0, 0.0, 0.0, 0.0);
         for b in 0..n {
-            let p: f64 = layout
-                .positions(b)
-                .map(|i| (x[i] - reference[i]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let ai = layout.bend_angle(b);
-            let a = (x[ai] - reference[ai]).abs();
-            pos += p;
-            ang += a;
-            top_pos = p;
-            top_ang = a;
+            let e = layout.tracking_error(b, x, reference);
+            pos += e.position_m;
+            ang += e.angle_rad;
+            top_pos = e.position_m;
+            top_ang = e.angle_rad;
         }
         (pos / n as f64, ang / n as f64, top_pos, top_ang)
     }

@@ -20,6 +20,7 @@
 mod bench;
 mod bend;
 mod errors;
+mod layout;
 mod mlp;
 mod options;
 mod policies;
@@ -373,6 +374,7 @@ fn setup_info<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("n_states", s.n_states)?;
     d.set_item("n_cables", s.n_cables)?;
     d.set_item("n_bodies", s.n_bodies)?;
+    d.set_item("state_layout", layout::PyStateLayout::from(s.task.params.layout()))?;
     d.set_item("obs_dim", s.obs_dim)?;
     d.set_item("control_period", s.task.control_period())?;
     d.set_item("reference_dt", s.task.reference.dt)?;
@@ -878,6 +880,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBendTaskBatch>()?;
     m.add_class::<policies::Controller>()?;
     m.add_class::<mlp::PyMlpPolicy>()?;
+    m.add_class::<layout::PyStateLayout>()?;
     m.add_function(wrap_pyfunction!(policies::controller_config, m)?)?;
     m.add_function(wrap_pyfunction!(policies::published_figures, m)?)?;
     m.add_function(wrap_pyfunction!(policies::controller_presets, m)?)?;
@@ -890,6 +893,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TENSION_SCALE", render::TENSION_SCALE)?;
     m.add("ENV_DEFAULTS", EnvOptions::defaults_json())?;
     m.add("MAX_TASK_VERTEBRAE", options::MAX_TASK_VERTEBRAE)?;
+    m.add("POLICY_NAMES", ultraspine_controllers::POLICY_NAMES.to_vec())?;
+    m.add(
+        "TERMINATION_REASONS",
+        bend::Termination::ALL.map(bend::Termination::as_str).to_vec(),
+    )?;
+    m.add("INFO_KEYS", bend::INFO_KEYS.to_vec())?;
+    // The default timing's episode length (the registered environments' `max_episode_steps`).
+    m.add("EPISODE_STEPS", Task::new(TaskName::Bend2d, 1).map_err(to_py)?.steps)?;
     m.add("TASKS", TaskName::ALL.iter().map(|t| t.as_str()).collect::<Vec<_>>())?;
     m.add(
         "PARAMETERS",

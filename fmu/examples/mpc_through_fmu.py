@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import json
 import shutil
 import sys
 import tempfile
@@ -396,18 +397,20 @@ def run_fmu(
         shutil.rmtree(unzipped, ignore_errors=True)
 
 
-def tracking(states) -> dict:
-    """Top-vertebra errors against the reference at the states after each step (as the
-    controllers' runner): RMS / max / final distance of the centre (cm), final angle (rad)."""
-    ref = _core.Simulator(TASK).reference_states()
-    x = np.asarray(states)
-    k = np.arange(1, len(x))
-    d = np.hypot(x[k, 0] - ref[k, 0], x[k, 1] - ref[k, 1])
+def tracking(loop: Loop) -> dict:
+    """Top-vertebra errors against the reference at the states after each step, by the
+    benchmark's own metrics (the controllers' runner, through ``_core.compute_metrics``):
+    RMS / max / final distance of the centre (cm), final angle error (rad)."""
+    m = json.loads(
+        _core.compute_metrics(
+            TASK, "reference-mpc", np.asarray(loop.states), np.asarray(loop.inputs), np.zeros(len(loop.inputs))
+        )
+    )
     return {
-        "rms_cm": float(np.sqrt(np.mean(d**2)) * 100),
-        "max_cm": float(np.max(d) * 100),
-        "final_cm": float(d[-1] * 100),
-        "final_angle_rad": float(abs(x[-1, 2] - ref[len(x) - 1, 2])),
+        "rms_cm": m["top_rms_position_error_m"] * 100,
+        "max_cm": m["top_max_position_error_m"] * 100,
+        "final_cm": m["top_final_position_error_m"] * 100,
+        "final_angle_rad": m["top_final_angle_error_rad"],
     }
 
 
@@ -462,7 +465,7 @@ def main(argv=None) -> int:
     print(f"{name} on {TASK}, {steps} control steps of 1 ms; FMU: {args.fmu or fmu_path(version)}")
     print(f"{'closed loop':<28} {'RMS cm':>9} {'max cm':>9} {'final cm':>9} {'final |dθ| rad':>15}")
     for name, loop in [("native (Simulator + act)", native), (f"through the FMU ({version})", fmu)]:
-        t = tracking(loop.states)
+        t = tracking(loop)
         print(f"{name:<28} {t['rms_cm']:9.5f} {t['max_cm']:9.5f} {t['final_cm']:9.5f} {t['final_angle_rad']:15.3e}")
     diff = max(max_state_diff(n, f) for n in natives for f in fmus)
     du = max(float(np.max(np.abs(np.asarray(n.inputs) - np.asarray(f.inputs)))) for n in natives for f in fmus)

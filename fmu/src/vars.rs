@@ -4,7 +4,7 @@
 //! them back and compares them with it; the FMI layer decodes value references with
 //! [`VariableId::from_vr`], the inverse of [`VariableId::vr`].
 
-use ultraspine_core::{Integrator, SpineModel, SpineParams, StaticsOptions, Variant};
+use ultraspine_core::{Integrator, SpineModel, SpineParams, StateLayout, StaticsOptions, Variant};
 
 /// Which of the two FMUs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -67,19 +67,15 @@ impl ModelId {
         self.physical_params().n_cables()
     }
 
+    /// Where each quantity sits in the state (the core's layout).
+    pub fn layout(self) -> StateLayout {
+        self.physical_params().layout()
+    }
+
     /// Unit of state entry `i` (0-based).
     pub fn state_unit(self, i: usize) -> &'static str {
-        let dof = match self {
-            ModelId::Spine2D => 3,
-            ModelId::Spine3D => 6,
-        };
-        let k = i % (2 * dof);
-        let (velocity, coord) = (k >= dof, k % dof);
-        let angle = match self {
-            ModelId::Spine2D => coord == 2,
-            ModelId::Spine3D => coord >= 3,
-        };
-        match (angle, velocity) {
+        let layout = self.layout();
+        match (layout.is_angle(i), layout.is_velocity(i)) {
             (false, false) => "m",
             (true, false) => "rad",
             (false, true) => "m/s",
@@ -97,19 +93,19 @@ impl ModelId {
         }
     }
 
-    /// Label of state entry `i` (for descriptions).
+    /// Label of state entry `i` (for descriptions): `x`, `dtheta/dt`, ...; in 3D prefixed by
+    /// the vertebra (`vertebra 2 G`).
     pub fn state_label(self, i: usize) -> String {
+        let layout = self.layout();
+        let name = layout.coordinate_names()[layout.coordinate_of(i)];
+        let quantity = if layout.is_velocity(i) {
+            format!("d{name}/dt")
+        } else {
+            name.to_string()
+        };
         match self {
-            ModelId::Spine2D => ["x", "z", "theta", "dx/dt", "dz/dt", "dtheta/dt"][i].to_string(),
-            ModelId::Spine3D => {
-                let names = ["x", "y", "z", "T", "G", "P"];
-                let (b, k) = (i / 12 + 1, i % 12);
-                if k < 6 {
-                    format!("vertebra {b} {}", names[k])
-                } else {
-                    format!("vertebra {b} d{}/dt", names[k - 6])
-                }
-            }
+            ModelId::Spine2D => quantity,
+            ModelId::Spine3D => format!("vertebra {} {quantity}", layout.vertebra_of(i) + 1),
         }
     }
 

@@ -34,10 +34,10 @@
 use std::time::Instant;
 
 use nalgebra::DMatrix;
-use ultraspine_core::{SpineModel, Task};
+use ultraspine_core::{SpineModel, StateLayout, Task};
 
 use crate::error::ControlError;
-use crate::mpc::{Layout, StateIndex};
+use crate::mpc::Layout;
 use crate::policy::{Action, Diagnostics, Observation, SolveStatus, elapsed};
 use crate::qp::{Assembly, QpSolver};
 use crate::smoothing_mpc::SmoothingMpcConfig;
@@ -49,7 +49,7 @@ pub(crate) struct Acc2017Lp {
     cfg: SmoothingMpcConfig,
     model: SpineModel,
     substeps: usize,
-    index: StateIndex,
+    index: StateLayout,
     u_lo: Vec<f64>,
     u_hi: Vec<f64>,
     u_prev: Vec<f64>,
@@ -70,7 +70,7 @@ impl Acc2017Lp {
     pub fn new(task: &Task, cfg: SmoothingMpcConfig, u_lo: Vec<f64>, u_hi: Vec<f64>) -> Result<Self, ControlError> {
         let model = SpineModel::new(task.params.clone())?;
         Ok(Self {
-            index: StateIndex::new(&model),
+            index: model.layout(),
             substeps: task.params.control_substeps as usize,
             model,
             cfg,
@@ -138,7 +138,7 @@ impl Acc2017Lp {
     /// weight.
     fn tracked(&self) -> Vec<(usize, f64)> {
         let ix = self.index;
-        (0..ix.n_bodies)
+        (0..ix.vertebrae())
             .flat_map(|b| {
                 ix.positions(b)
                     .map(|i| (i, self.cfg.position_weight))
@@ -252,8 +252,8 @@ impl Acc2017Lp {
         // C5: one ∞-norm over the positions and angles of each vertebra (m and rad mixed).
         let ix = self.index;
         for k in 1..=l.n {
-            for b in 0..ix.n_bodies {
-                let lim = cfg.state_change_limit(b, ix.n_bodies);
+            for b in 0..ix.vertebrae() {
+                let lim = cfg.state_change_limit(b, ix.vertebrae());
                 for i in ix.positions(b).chain(ix.angles(b)) {
                     if k == 1 {
                         asm.ineq(&[(l.x(1, i), 1.0)], x0[i] + lim);
@@ -267,9 +267,9 @@ impl Acc2017Lp {
         }
         // C6: z_{b−1} + gap ≤ z_b between moving vertebrae (not against the fixed one).
         for k in 1..=l.n {
-            for b in 1..ix.n_bodies {
+            for b in 1..ix.vertebrae() {
                 asm.ineq(
-                    &[(l.x(k, ix.z(b - 1)), 1.0), (l.x(k, ix.z(b)), -1.0)],
+                    &[(l.x(k, ix.height(b - 1)), 1.0), (l.x(k, ix.height(b)), -1.0)],
                     -cfg.collision_gap,
                 );
             }

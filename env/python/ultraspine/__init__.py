@@ -19,13 +19,11 @@ import copyreg
 import gymnasium as gym
 
 from . import _core
-from ._core import InfeasiblePoseError, PluginError, SimulationError, Simulator
+from ._core import EPISODE_STEPS, InfeasiblePoseError, PluginError, SimulationError, Simulator, StateLayout
 
-__all__ = ["Simulator", "SimulationError", "InfeasiblePoseError", "PluginError", "EPISODE_STEPS"]
+__all__ = ["Simulator", "StateLayout", "SimulationError", "InfeasiblePoseError", "PluginError", "EPISODE_STEPS"]
 __version__ = "0.1.0"
 
-#: Control steps of an episode of the default timing (0.5 s bend + 0.1 s hold at 1 ms).
-EPISODE_STEPS = 600
 
 
 def _restore(cls_name: str, text: str):

@@ -36,9 +36,9 @@ import importlib
 import inspect
 import json
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -256,12 +256,36 @@ class EpisodeResult:
     metrics: dict[str, Any]
     states: np.ndarray
     inputs: np.ndarray
+    #: The runner's per-step tracking errors of x_1..x_T, (T, vertebrae): m and rad.
+    position_errors_m: np.ndarray
+    angle_errors_rad: np.ndarray
     references: np.ndarray
     reference_inputs: np.ndarray
     act_times_s: np.ndarray
     fallback: np.ndarray
     clipped_actions: int
     control_period_s: float
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every field as a numpy array (``metrics`` as its JSON text), for ``np.savez``."""
+        d: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
+        d["metrics"] = json.dumps(d["metrics"])
+        return {k: np.asarray(v) for k, v in d.items()}
+
+    @classmethod
+    def from_arrays(cls, z: Mapping[str, np.ndarray]) -> EpisodeResult:
+        """The inverse of :meth:`arrays`."""
+        missing = [f.name for f in fields(cls) if f.name not in z]
+        if missing:
+            raise ValueError(f"episode data without {', '.join(missing)}: written by another version, run it again")
+        d: dict[str, Any] = {f.name: z[f.name] for f in fields(cls)}
+        d.update(
+            index=int(d["index"]),
+            metrics=json.loads(str(d["metrics"])),
+            clipped_actions=int(d["clipped_actions"]),
+            control_period_s=float(d["control_period_s"]),
+        )
+        return cls(**d)
 
 
 def run_episode(
@@ -300,6 +324,8 @@ def run_episode(
         metrics=metrics,
         states=r["states"],
         inputs=r["inputs"],
+        position_errors_m=r["position_errors_m"],
+        angle_errors_rad=r["angle_errors_rad"],
         references=r["references"],
         reference_inputs=r["reference_inputs"],
         act_times_s=r["act_times_s"],
@@ -397,8 +423,10 @@ def run_policy(
 
 def write_result(out: str | Path, result: PolicyResult, command: str | None = None) -> Path:
     """``OUT/<task>/<slug>.json`` (summary, per-episode metrics) and ``<slug>.npz`` (the
-    trajectories: ``states`` (K, T+1, n), ``inputs`` (K, T, m), ``references`` (T+1, n),
-    ``reference_inputs`` (T, m), ``act_times_s`` (K, T), ``time_s`` (T+1,))."""
+    trajectories: ``states`` (K, T+1, n), ``inputs`` (K, T, m), the runner's tracking errors
+    ``position_errors_m`` and ``angle_errors_rad`` (K, T, vertebrae) of x_1..x_T,
+    ``references`` (T+1, n), ``reference_inputs`` (T, m), ``act_times_s`` (K, T), ``time_s``
+    (T+1,))."""
     d = Path(out) / result.task
     d.mkdir(parents=True, exist_ok=True)
     name = slug(result.spec)
@@ -408,6 +436,8 @@ def write_result(out: str | Path, result: PolicyResult, command: str | None = No
         d / f"{name}.npz",
         states=np.stack([e.states for e in eps]),
         inputs=np.stack([e.inputs for e in eps]),
+        position_errors_m=np.stack([e.position_errors_m for e in eps]),
+        angle_errors_rad=np.stack([e.angle_errors_rad for e in eps]),
         references=eps[0].references,
         reference_inputs=eps[0].reference_inputs,
         act_times_s=np.stack([e.act_times_s for e in eps]),

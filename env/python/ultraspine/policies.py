@@ -19,7 +19,7 @@ import numpy as np
 from . import _core
 
 #: The built-in controller names.
-CONTROLLERS = ("reference-mpc", "smoothing-mpc", "feedforward", "zero-change")
+CONTROLLERS: tuple[str, ...] = tuple(_core.POLICY_NAMES)
 
 #: The configurable controllers and their presets (defined once, in the controllers crate).
 PRESETS: dict[str, tuple[str, ...]] = {c: tuple(p) for c, p in _core.controller_presets()}

@@ -234,15 +234,11 @@ def config_lines(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
-#: Vertebra-coordinate offsets of the published per-vertebra figures: (2D, 3D) index in a
-#: vertebra's state block.
-_COORD = {"x": (0, 0), "z": (1, 2), "theta": (2, 4), "G": (2, 4)}
-
-
 def reproduced(metric: str, row: dict[str, Any], data: dict[str, np.ndarray] | None, task: str) -> float | None:
     """The reproduced value of a published figure's metric: a JSON metric, or an error RMS
-    (``rms_ex_m[i]``) or final error (``final_ex_m[i]``) of one coordinate from the
-    trajectories, averaged over the episodes."""
+    (``rms_ex_m[i]``) or final error (``final_ex_m[i]``) of one coordinate (named as in
+    :attr:`StateLayout.coordinate_names`) of vertebra ``i`` from the trajectories, averaged
+    over the episodes."""
     base, _, idx = metric.partition("[")
     i = int(idx.rstrip("]")) if idx else None
     if base in row:
@@ -250,10 +246,10 @@ def reproduced(metric: str, row: dict[str, Any], data: dict[str, np.ndarray] | N
         return float(v[i] if i is not None else v)
     kind, _, coord = base.partition("_e")
     coord = coord.rsplit("_", 1)[0]
-    if data is None or i is None or coord not in _COORD or kind not in ("rms", "final"):
+    layout = _core.StateLayout.of_task(task, row.get("vertebrae", 3))
+    if data is None or i is None or coord not in layout.coordinate_names or kind not in ("rms", "final"):
         return None
-    dof = _dof(task)
-    col = 2 * dof * i + _COORD[coord][0 if dof == 3 else 1]
+    col = layout.coordinates(i)[layout.coordinate_names.index(coord)]
     err = data["states"][:, 1:, col] - data["references"][None, 1 : data["states"].shape[1], col]
     per = np.sqrt(np.mean(err**2, axis=1)) if kind == "rms" else np.abs(err[:, -1])
     return float(np.mean(per))

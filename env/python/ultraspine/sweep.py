@@ -34,7 +34,6 @@ recorded as failed, and its policy's JSON says so.
 from __future__ import annotations
 
 import itertools
-import json
 import os
 import sys
 import time
@@ -255,19 +254,7 @@ def save_episode(path: Path, result: EpisodeResult | str) -> None:
     if isinstance(result, str):
         np.savez_compressed(tmp, error=np.array(result))
     else:
-        np.savez_compressed(
-            tmp,
-            index=np.array(result.index),
-            metrics_json=np.array(json.dumps(result.metrics)),
-            states=result.states,
-            inputs=result.inputs,
-            references=result.references,
-            reference_inputs=result.reference_inputs,
-            act_times_s=result.act_times_s,
-            fallback=result.fallback,
-            clipped_actions=np.array(result.clipped_actions),
-            control_period_s=np.array(result.control_period_s),
-        )
+        np.savez_compressed(tmp, **result.arrays())
     # Atomic: a result file exists whole or not at all, so a resumed sweep never reads half
     # of one.
     os.replace(tmp, path)
@@ -277,18 +264,7 @@ def load_episode(path: Path) -> EpisodeResult | str:
     with np.load(path) as z:
         if "error" in z.files:
             return str(z["error"])
-        return EpisodeResult(
-            index=int(z["index"]),
-            metrics=json.loads(str(z["metrics_json"])),
-            states=z["states"],
-            inputs=z["inputs"],
-            references=z["references"],
-            reference_inputs=z["reference_inputs"],
-            act_times_s=z["act_times_s"],
-            fallback=z["fallback"],
-            clipped_actions=int(z["clipped_actions"]),
-            control_period_s=float(z["control_period_s"]),
-        )
+        return EpisodeResult.from_arrays(z)
 
 
 def _run_local(todo: list[EpisodeKey], sweep: Sweep, out: Path, bar, policies: dict) -> None:

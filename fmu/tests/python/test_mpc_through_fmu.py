@@ -57,8 +57,8 @@ def test_fmu_closed_loop_reproduces_the_native_one_bit_for_bit(version, native):
     # between Get/SetFMUState) equals the one from the oracle's stages.
     assert fmu.checks == {"u_lin_mismatch": 0, "value_mismatch": 0, "max_value_diff": 0.0}
     # The controller tracks (README: 0.0008 cm RMS / 0.0009 cm final on bend2d).
-    t = example.tracking(fmu.states)
-    assert t == example.tracking(native.states)
+    t = example.tracking(fmu)
+    assert t == example.tracking(native)
     assert t["rms_cm"] < 0.002 and t["final_cm"] < 0.002
 
 

@@ -20,7 +20,8 @@ DEFAULTS: dict[str, Any] = {k: v for k, v in json.loads(_core.ENV_DEFAULTS).item
 
 _NON_INTERACTIVE = {"agg", "pdf", "ps", "svg", "pgf", "cairo", "template"}
 
-TERMINATION_REASONS = ("", "collision", "euler_singularity", "non_finite_state", "out_of_bounds")
+#: ``info["termination_reason"]`` values, indexed by the vector env's ``termination_code``.
+TERMINATION_REASONS: tuple[str, ...] = tuple(_core.TERMINATION_REASONS)
 
 
 def _as_actions(action: Any) -> np.ndarray:
@@ -77,11 +78,11 @@ def spaces_of(core) -> tuple[spaces.Box, spaces.Box]:
     return obs, act
 
 
-def position_mask(n_states: int, dof: int) -> np.ndarray:
+def position_mask(layout: _core.StateLayout) -> np.ndarray:
     """1 on the position/angle entries of a state vector, 0 on the velocities."""
-    mask = np.zeros(n_states)
-    for b in range(n_states // (2 * dof)):
-        mask[2 * dof * b : 2 * dof * b + dof] = 1.0
+    mask = np.zeros(layout.state_len)
+    for b in range(layout.vertebrae):
+        mask[layout.coordinates(b)] = 1.0
     return mask
 
 
@@ -115,8 +116,9 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space, self.action_space = spaces_of(self._task)
         self._reset_noise_scale = float(kw["reset_noise_scale"])
         self._initial_state = np.asarray(info["initial_state"], dtype=np.float64)
-        dof = 3 if self._model == "2d" else 6
-        self._position_mask = position_mask(info["n_states"], dof)
+        #: Where each quantity sits in the state (the core's layout).
+        self.state_layout: _core.StateLayout = info["state_layout"]
+        self._position_mask = position_mask(self.state_layout)
         self._config = kw
         self._last_info: dict[str, Any] = {}
         self._window = None

@@ -15,18 +15,7 @@ from .. import _core
 from ._base import DEFAULTS, TERMINATION_REASONS, _as_actions, options_json, position_mask, spaces_of
 
 #: Numeric info entries of every step (plus ``_key`` masks).
-INFO_KEYS = (
-    "reward_position",
-    "reward_angle",
-    "reward_action_rate",
-    "reward_termination",
-    "position_error",
-    "angle_error",
-    "top_position_error",
-    "top_angle_error",
-    "clipped_actions",
-    "termination_code",
-)
+INFO_KEYS: tuple[str, ...] = tuple(_core.INFO_KEYS)
 
 
 class BendVectorEnv(VectorEnv):
@@ -76,8 +65,9 @@ class BendVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._reset_noise_scale = float(kw["reset_noise_scale"])
         self._initial_state = np.asarray(info["initial_state"], dtype=np.float64)
-        dof = 3 if self._model == "2d" else 6
-        self._position_mask = position_mask(info["n_states"], dof)
+        #: Where each quantity sits in a sub-environment's state (the core's layout).
+        self.state_layout: _core.StateLayout = info["state_layout"]
+        self._position_mask = position_mask(self.state_layout)
         self._rngs = [seeding.np_random()[0] for _ in range(self.num_envs)]
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._all = np.ones(self.num_envs, dtype=bool)
