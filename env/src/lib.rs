@@ -13,6 +13,7 @@
 //! * `Controller`: the controllers crate's built-in policies (`reference-mpc`, ...).
 //! * `run_episode`, `summarize`, `compute_metrics` ([`bench`]): the benchmark's episodes,
 //!   for every kind of policy, through the controllers crate's runner.
+//! * `state_layout`: the core's state layout (which index is which vertebra's what).
 //!
 //! Every core error becomes a Python exception in one place (`errors::to_py`); nothing
 //! here panics across the FFI boundary.
@@ -20,6 +21,7 @@
 mod bench;
 mod bend;
 mod errors;
+mod layout;
 mod mlp;
 mod options;
 mod policies;
@@ -389,6 +391,26 @@ fn setup_info<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
+/// One task's RGB frame, (height, width, 3) uint8, drawn with the GIL released.
+fn frame<'py>(
+    py: Python<'py>,
+    task: &BendTask,
+    width: usize,
+    height: usize,
+    inset: Option<bool>,
+) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    if width == 0 || height == 0 || width > 4096 || height > 4096 {
+        return Err(value_error(format!("frame size {width}x{height} outside 1..=4096")));
+    }
+    let options = render::FrameOptions {
+        inset: inset.unwrap_or(EnvOptions::default().render_inset),
+    };
+    let px = py.detach(|| render::render(task, width, height, options));
+    Ok(Array3::from_shape_vec((height, width, 3), px)
+        .map_err(|e| value_error(e.to_string()))?
+        .into_pyarray(py))
+}
+
 fn report_dict<'py>(py: Python<'py>, r: &StepReport, t: &BendTask) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item(intern!(py, "reward_position"), r.reward_position)?;
@@ -524,17 +546,17 @@ impl PyBendTask {
     fn reference_inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         rows(py, &self.inner.setup().task.reference_inputs)
     }
-    /// An RGB frame, (height, width, 3) uint8.
-    #[pyo3(signature = (width = 480, height = 480))]
-    fn render<'py>(&self, py: Python<'py>, width: usize, height: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        if width == 0 || height == 0 || width > 4096 || height > 4096 {
-            return Err(value_error(format!("frame size {width}x{height} outside 1..=4096")));
-        }
-        let inner = &self.inner;
-        let px = py.detach(|| render::render(inner, width, height));
-        Ok(Array3::from_shape_vec((height, width, 3), px)
-            .map_err(|e| value_error(e.to_string()))?
-            .into_pyarray(py))
+    /// An RGB frame, (height, width, 3) uint8; `inset` as the `render_inset` option
+    /// (default: its default).
+    #[pyo3(signature = (width = 480, height = 480, inset = None))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: usize,
+        height: usize,
+        inset: Option<bool>,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        frame(py, &self.inner, width, height, inset)
     }
     /// Snapshot as JSON (pickling).
     fn to_json(&self) -> PyResult<String> {
@@ -713,26 +735,21 @@ impl PyBendTaskBatch {
         out.into_py(py, n, d)
     }
 
-    /// One environment's RGB frame, (height, width, 3) uint8.
-    #[pyo3(signature = (index = 0, width = 480, height = 480))]
+    /// One environment's RGB frame, (height, width, 3) uint8; `inset` as for `BendTask`.
+    #[pyo3(signature = (index = 0, width = 480, height = 480, inset = None))]
     fn render<'py>(
         &self,
         py: Python<'py>,
         index: usize,
         width: usize,
         height: usize,
+        inset: Option<bool>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let e = self
             .envs
             .get(index)
             .ok_or_else(|| value_error(format!("index {index} out of range")))?;
-        if width == 0 || height == 0 || width > 4096 || height > 4096 {
-            return Err(value_error(format!("frame size {width}x{height} outside 1..=4096")));
-        }
-        let px = py.detach(|| render::render(e, width, height));
-        Ok(Array3::from_shape_vec((height, width, 3), px)
-            .map_err(|e| value_error(e.to_string()))?
-            .into_pyarray(py))
+        frame(py, e, width, height, inset)
     }
 
     /// Snapshot of every environment as JSON (pickling).
@@ -884,6 +901,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::run_episode, m)?)?;
     m.add_function(wrap_pyfunction!(bench::summarize_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(bench::metrics_of_trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(layout::state_layout, m)?)?;
     m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
     m.add("InfeasiblePoseError", py.get_type::<errors::InfeasiblePoseError>())?;
     m.add("PluginError", py.get_type::<errors::PluginError>())?;

@@ -77,7 +77,21 @@ pub struct EnvOptions {
     /// Moving vertebrae of the 3D tasks (default [`DEFAULT_VERTEBRAE`]); not an argument of
     /// the 2D task, which has one.
     pub vertebrae: Option<usize>,
+    /// Playback rate of recorded frames (`metadata["render_fps"]`), frames per second,
+    /// 1 to [`MAX_RENDER_FPS`]. One frame is drawn per control step, so a video plays at
+    /// `render_fps · control_period` times real time (30 fps: 1/33 at the default 1 ms).
+    pub render_fps: u32,
+    /// Draw a zoomed inset of the top vertebra and its target on `rgb_array` frames.
+    pub render_inset: bool,
 }
+
+/// Default playback rate of recorded frames: the common video rate every player and decoder
+/// reads. The control rate (1 kHz, or 100 kHz with the 2D paper timing) is not a playable
+/// video rate: at 1000 fps players and imageio read the rate of the mp4 as 0.
+pub const DEFAULT_RENDER_FPS: u32 = 30;
+
+/// Highest accepted `render_fps`: the fastest rate common displays and players show.
+pub const MAX_RENDER_FPS: u32 = 240;
 
 /// Moving vertebrae of a 3D task when `vertebrae` is not given (the published robot).
 pub const DEFAULT_VERTEBRAE: usize = 3;
@@ -100,6 +114,8 @@ impl Default for EnvOptions {
             collision_distance: 0.005,
             reset_noise_scale: 0.0,
             vertebrae: None,
+            render_fps: DEFAULT_RENDER_FPS,
+            render_inset: true,
         }
     }
 }
@@ -172,12 +188,19 @@ impl EnvOptions {
     }
 
     /// The Rust environment configuration for `model`; the ranges of the numbers are checked
-    /// by `Setup::new`, except `reset_noise_scale` (used in Python), checked here.
+    /// by `Setup::new`, except those of the Python-side options (`reset_noise_scale`,
+    /// `render_fps`), checked here.
     pub fn config(&self, model: &str) -> Result<Config, OptionsError> {
         if !(self.reset_noise_scale.is_finite() && self.reset_noise_scale >= 0.0) {
             return Err(OptionsError::Value(format!(
                 "reset_noise_scale: must be finite and >= 0, got {}",
                 self.reset_noise_scale
+            )));
+        }
+        if !(1..=MAX_RENDER_FPS).contains(&self.render_fps) {
+            return Err(OptionsError::Value(format!(
+                "render_fps: must be 1 to {MAX_RENDER_FPS} frames per second, got {}",
+                self.render_fps
             )));
         }
         let vertebrae = match (model, self.vertebrae) {
@@ -261,6 +284,24 @@ mod tests {
             Err(OptionsError::Value(m)) => {
                 assert!(m.starts_with("vertebrae: invalid value: integer `-1`"), "{m}")
             }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn render_fps_outside_its_range_is_a_value_error_naming_it() {
+        for fps in [0, MAX_RENDER_FPS + 1, 1000] {
+            let options = EnvOptions {
+                render_fps: fps,
+                ..EnvOptions::default()
+            };
+            match options.config("2d") {
+                Err(OptionsError::Value(m)) => assert!(m.starts_with("render_fps: must be 1 to 240"), "{m}"),
+                other => panic!("{fps}: {other:?}"),
+            }
+        }
+        match EnvOptions::from_json(r#"{"render_fps": 29.97}"#) {
+            Err(OptionsError::Type(m)) => assert!(m.starts_with("render_fps: invalid type: floating point"), "{m}"),
             other => panic!("{other:?}"),
         }
     }

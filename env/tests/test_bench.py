@@ -91,8 +91,9 @@ def test_builtin_policies_write_json_trajectories_report_and_figures(tmp_path):
     assert png_size(d / "tracking_error.png") == figure_size("error")
     for spec in ("feedforward", "reference-mpc", "zero-change"):
         assert png_size(d / f"states_{spec}.png") == figure_size("states", 6, task="bend2d")
+        assert png_size(d / f"velocities_{spec}.png") == figure_size("velocities", 6, task="bend2d")
         assert png_size(d / f"inputs_{spec}.png") == figure_size("inputs", n_cables=4)
-        assert f"states_{spec}.png" in report
+        assert f"states_{spec}.png" in report and f"velocities_{spec}.png" in report
 
 
 def test_3d_figures_have_every_state_and_cable(tmp_path):
@@ -101,7 +102,11 @@ def test_3d_figures_have_every_state_and_cable(tmp_path):
     check_result(r, "bend3d", "feedforward", 30)
     assert len(r["rms_position_error_m"]) == 3
     d = tmp_path / "bend3d"
+    # A row per vertebra and a column per coordinate (x, y, z, T, G, P): 3 × 6 panels of
+    # 260 × 190 px, and the rates in a figure of their own.
+    assert figure_size("states", 36, task="bend3d") == figure_size("velocities", 36, task="bend3d") == (1560, 640)
     assert png_size(d / "states_feedforward.png") == figure_size("states", 36, task="bend3d")
+    assert png_size(d / "velocities_feedforward.png") == figure_size("velocities", 36, task="bend3d")
     assert png_size(d / "inputs_feedforward.png") == figure_size("inputs", n_cables=24)
 
 

@@ -51,7 +51,8 @@ def test_registration():
         assert spec.max_episode_steps == 600
         env = gym.make(env_id)
         assert env.observation_space.shape == (n_obs,) and env.action_space.shape == (n_act,)
-        assert env.unwrapped.metadata["render_fps"] == round(1 / env.unwrapped.dt) == 1000
+        # Frames are one per control step, played back at a video rate (slow motion).
+        assert env.unwrapped.metadata["render_fps"] == 30
     env = gym.make("ultraspine/Bend3D-v0", vertebrae=2)
     assert env.action_space.shape == (16,)
     with pytest.raises(TypeError, match="unknown keyword"):

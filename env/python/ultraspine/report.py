@@ -4,7 +4,9 @@ Reads every ``OUT/<task>/<policy>.json`` (and its ``.npz`` trajectories) and wri
 
 * ``xz_paths.png``: the X-Z path of every vertebra under every policy, against the reference
   (the papers' figure);
-* ``states_<policy>.png``: every state against its reference over time;
+* ``states_<policy>.png``: every vertebra's positions and angles against the reference over
+  time, a row per vertebra and a column per coordinate;
+* ``velocities_<policy>.png``: their rates, in the same grid;
 * ``inputs_<policy>.png``: every rest length against the reference input;
 * ``tracking_error.png``: the top vertebra's position error over time, every policy;
 
@@ -42,33 +44,41 @@ TASK_NOTES = {
 }
 
 
-def _dof(task: str) -> int:
-    return 3 if task.startswith("bend2d") else 6
+def state_layout(task: str, n_states: int) -> dict[str, Any]:
+    """The core's state layout (``_core.state_layout``) of a task's state vector of length
+    ``n_states``: which index is which vertebra's position, angle or rate."""
+    model = "2d" if task.startswith("bend2d") else "3d"
+    # One block per moving vertebra, so the count is the state length over one block's.
+    block = _core.state_layout(model, 1)["state_len"]
+    layout = _core.state_layout(model, max(1, n_states // block))
+    if layout["state_len"] != n_states:
+        raise ValueError(f"{task}: a state of length {n_states} is not a whole number of vertebrae")
+    return layout
 
 
-def _labels(task: str) -> list[str]:
-    pos = (
-        ["x (m)", "z (m)", "θ (rad)"]
-        if _dof(task) == 3
-        else ["x (m)", "y (m)", "z (m)", "T (rad)", "G (rad)", "P (rad)"]
-    )
-    return pos + ["d" + p.split(" ")[0] + "/dt" for p in pos]
+#: Units of the coordinate groups of a state (positions, angles) and of their rates.
+_UNITS = {"positions": "m", "angles": "rad", "position_rates": "m/s", "angle_rates": "rad/s"}
 
 
-def _xz(task: str) -> tuple[int, int]:
-    return (0, 1) if _dof(task) == 3 else (0, 2)
+def _panels(layout: dict[str, Any], rates: bool) -> list[tuple[str, str]]:
+    """The (group, label) of each column of a state grid: positions, then angles (or their
+    rates), one column per coordinate."""
+    names = [("positions", n) for n in layout["position_names"]] + [("angles", n) for n in layout["angle_names"]]
+    if rates:
+        return [(g[:-1] + "_rates", f"d{n}/dt ({_UNITS[g[:-1] + '_rates']})") for g, n in names]
+    return [(g, f"{n} ({_UNITS[g]})") for g, n in names]
 
 
 def figure_size(kind: str, n_states: int = 0, n_cables: int = 0, task: str = "bend2d") -> tuple[int, int]:
-    """Pixel size (width, height) of a figure: ``xz``, ``error``, ``states``, ``inputs``."""
+    """Pixel size (width, height) of a figure: ``xz``, ``error``, ``states`` (positions and
+    angles), ``velocities`` (their rates), ``inputs``."""
     if kind == "xz":
         return (700, 500)
     if kind == "error":
         return (800, 450)
-    if kind == "states":
-        cols = 2 * _dof(task)
-        rows = max(1, n_states // cols)
-        return (220 * cols, 170 * rows + 60)
+    if kind in ("states", "velocities"):
+        layout = state_layout(task, n_states)
+        return (260 * layout["dof"], 190 * layout["vertebrae"] + 70)
     if kind == "inputs":
         cols = min(8, max(1, n_cables))
         rows = math.ceil(n_cables / cols)
@@ -96,6 +106,115 @@ def _load(row: dict[str, Any]) -> dict[str, np.ndarray] | None:
         return {k: z[k] for k in z.files}
 
 
+#: One policy's run: its result row and its trajectories (``_load``).
+Run = tuple[dict[str, Any], dict[str, np.ndarray]]
+
+
+def xz_paths_figure(plt, path: Path, task: str, runs: list[Run], layout: dict[str, Any]) -> None:
+    """The X-Z path of every vertebra under every policy against the reference (the papers'
+    figure)."""
+    ref = runs[0][1]["references"]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    fig, ax = _figure(plt, figure_size("xz"))
+    a = ax[0, 0]
+    for b, (ix, iz) in enumerate(zip(layout["x_position"], layout["height"])):
+        a.plot(ref[:, ix], ref[:, iz], "k--", lw=1.5, label="reference" if b == 0 else None)
+        for c, (r, z) in enumerate(runs):
+            x = z["states"][0]
+            a.plot(x[:, ix], x[:, iz], color=colors[c % len(colors)], lw=1, label=r["policy"] if b == 0 else None)
+        a.annotate(
+            f"vertebra {b + 1}", (ref[-1, ix], ref[-1, iz]), fontsize=7, xytext=(4, 4), textcoords="offset points"
+        )
+    a.set_xlabel("X (m)")
+    a.set_ylabel("Z (m)")
+    a.set_title(f"{task}: X-Z paths of the vertebrae (first episode)")
+    a.axis("equal")
+    a.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def tracking_error_figure(plt, path: Path, task: str, runs: list[Run], layout: dict[str, Any]) -> None:
+    """The top vertebra's position error over time, every policy."""
+    ref, t = runs[0][1]["references"], runs[0][1]["time_s"]
+    top = layout["positions"][-1]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    fig, ax = _figure(plt, figure_size("error"))
+    a = ax[0, 0]
+    for c, (r, z) in enumerate(runs):
+        x = z["states"][0]
+        err = np.sqrt(np.sum((x[:, top] - ref[: len(x), top]) ** 2, axis=1))
+        a.semilogy(t[1 : len(x)], np.maximum(err[1:], 1e-12), color=colors[c % len(colors)], lw=1, label=r["policy"])
+    a.set_xlabel("time (s)")
+    a.set_ylabel("top vertebra position error (m)")
+    a.set_title(f"{task}: tracking error of the top vertebra")
+    a.grid(True, which="both", alpha=0.3)
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def state_grid_figure(
+    plt, path: Path, task: str, run: Run, layout: dict[str, Any], color: str, rates: bool = False
+) -> None:
+    """One policy's positions and angles (``rates``: their rates) against the reference: a
+    row per vertebra (top row the top vertebra, as it stands), a column per coordinate."""
+    r, z = run
+    ref, t, x = z["references"], z["time_s"], z["states"][0]
+    panels = _panels(layout, rates)
+    n = layout["vertebrae"]
+    fig, ax = _figure(
+        plt, figure_size("velocities" if rates else "states", layout["state_len"], task=task), n, len(panels)
+    )
+    for row in range(n):
+        b = n - 1 - row
+        offsets: dict[str, int] = {}
+        for col, (group, label) in enumerate(panels):
+            k = layout[group][b][offsets.get(group, 0)]
+            offsets[group] = offsets.get(group, 0) + 1
+            a = ax[row, col]
+            a.plot(t, ref[:, k], "k--", lw=1)
+            a.plot(t[: len(x)], x[:, k], color=color, lw=1)
+            a.tick_params(labelsize=7)
+            a.grid(True, alpha=0.3)
+            if row == 0:
+                a.set_title(label, fontsize=9, pad=12)
+            if row == n - 1:
+                a.set_xlabel("time (s)", fontsize=8)
+            if col == 0:
+                a.set_ylabel(f"vertebra {b + 1}", fontsize=9)
+    what = "velocities" if rates else "positions and angles"
+    fig.suptitle(f"{task}, {r['policy']}: {what} (solid) against the reference (dashed)", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def inputs_figure(plt, path: Path, task: str, run: Run, color: str) -> None:
+    """One policy's rest lengths against the reference inputs, a panel per cable."""
+    r, z = run
+    t, u, uref = z["time_s"], z["inputs"][0], z["reference_inputs"]
+    m = u.shape[1]
+    cols = min(8, m)
+    rows = math.ceil(m / cols)
+    fig, ax = _figure(plt, figure_size("inputs", n_cables=m), rows, cols)
+    for j in range(rows * cols):
+        a = ax[j // cols, j % cols]
+        if j >= m:
+            a.axis("off")
+            continue
+        a.plot(t[:-1][: len(uref)], uref[:, j], "k--", lw=1)
+        a.plot(t[:-1][: len(u)], u[:, j], color=color, lw=1)
+        a.set_title(f"cable {j + 1} rest length (m)", fontsize=7)
+        a.tick_params(labelsize=6)
+    fig.suptitle(f"{task}, {r['policy']}: inputs (solid) against the reference inputs (dashed)", fontsize=9)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
 def task_figures(out: Path, task: str, rows: list[dict[str, Any]]) -> list[str]:
     """Write the figures of one task; their file names relative to ``out``."""
     import matplotlib
@@ -104,104 +223,20 @@ def task_figures(out: Path, task: str, rows: list[dict[str, Any]]) -> list[str]:
     import matplotlib.pyplot as plt
 
     d = out / task
-    runs = [(r, _load(r)) for r in rows]
-    runs = [(r, z) for r, z in runs if z is not None]
+    runs = [(r, z) for r in rows if (z := _load(r)) is not None]
     if not runs:
         return []
-    written = []
-    ref = runs[0][1]["references"]
-    t = runs[0][1]["time_s"]
-    n = ref.shape[1]
-    dof = _dof(task)
-    bodies = n // (2 * dof)
-    ix, iz = _xz(task)
+    layout = state_layout(task, runs[0][1]["references"].shape[1])
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-
-    fig, ax = _figure(plt, figure_size("xz"))
-    a = ax[0, 0]
-    for b in range(bodies):
-        o = 2 * dof * b
-        a.plot(ref[:, o + ix], ref[:, o + iz], "k--", lw=1.5, label="reference" if b == 0 else None)
-        for c, (r, z) in enumerate(runs):
-            x = z["states"][0]
-            a.plot(
-                x[:, o + ix], x[:, o + iz], color=colors[c % len(colors)], lw=1, label=r["policy"] if b == 0 else None
-            )
-        a.annotate(
-            f"vertebra {b + 1}",
-            (ref[-1, o + ix], ref[-1, o + iz]),
-            fontsize=7,
-            xytext=(4, 4),
-            textcoords="offset points",
-        )
-    a.set_xlabel("X (m)")
-    a.set_ylabel("Z (m)")
-    a.set_title(f"{task}: X-Z paths of the vertebrae (first episode)")
-    a.axis("equal")
-    a.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    _save(fig, d / "xz_paths.png")
-    plt.close(fig)
-    written.append(f"{task}/xz_paths.png")
-
-    fig, ax = _figure(plt, figure_size("error"))
-    a = ax[0, 0]
-    top = 2 * dof * (bodies - 1)
-    pos = [ix, iz] if dof == 3 else [0, 1, 2]
-    for c, (r, z) in enumerate(runs):
-        x = z["states"][0]
-        err = np.sqrt(np.sum((x[:, [top + i for i in pos]] - ref[: len(x), [top + i for i in pos]]) ** 2, axis=1))
-        a.semilogy(t[1 : len(x)], np.maximum(err[1:], 1e-12), color=colors[c % len(colors)], lw=1, label=r["policy"])
-    a.set_xlabel("time (s)")
-    a.set_ylabel("top vertebra position error (m)")
-    a.set_title(f"{task}: tracking error of the top vertebra")
-    a.grid(True, which="both", alpha=0.3)
-    a.legend(fontsize=7)
-    fig.tight_layout()
-    _save(fig, d / "tracking_error.png")
-    plt.close(fig)
-    written.append(f"{task}/tracking_error.png")
-
-    labels = _labels(task)
-    for c, (r, z) in enumerate(runs):
-        name = slug(r["policy"])
-        x = z["states"][0]
-        cols = 2 * dof
-        fig, ax = _figure(plt, figure_size("states", n, task=task), bodies, cols)
-        for b in range(bodies):
-            for i in range(cols):
-                a = ax[b, i]
-                k = 2 * dof * b + i
-                a.plot(t, ref[:, k], "k--", lw=1)
-                a.plot(t[: len(x)], x[:, k], color=colors[c % len(colors)], lw=1)
-                a.set_title(f"v{b + 1} {labels[i]}", fontsize=7)
-                a.tick_params(labelsize=6)
-        fig.suptitle(f"{task}, {r['policy']}: states (solid) against the reference (dashed)", fontsize=9)
-        fig.tight_layout()
-        _save(fig, d / f"states_{name}.png")
-        plt.close(fig)
-        written.append(f"{task}/states_{name}.png")
-
-        u, uref = z["inputs"][0], z["reference_inputs"]
-        m = u.shape[1]
-        size = figure_size("inputs", n_cables=m)
-        cols = min(8, m)
-        rows_ = math.ceil(m / cols)
-        fig, ax = _figure(plt, size, rows_, cols)
-        for j in range(rows_ * cols):
-            a = ax[j // cols, j % cols]
-            if j >= m:
-                a.axis("off")
-                continue
-            a.plot(t[:-1][: len(uref)], uref[:, j], "k--", lw=1)
-            a.plot(t[:-1][: len(u)], u[:, j], color=colors[c % len(colors)], lw=1)
-            a.set_title(f"cable {j + 1} rest length (m)", fontsize=7)
-            a.tick_params(labelsize=6)
-        fig.suptitle(f"{task}, {r['policy']}: inputs (solid) against the reference inputs (dashed)", fontsize=9)
-        fig.tight_layout()
-        _save(fig, d / f"inputs_{name}.png")
-        plt.close(fig)
-        written.append(f"{task}/inputs_{name}.png")
+    xz_paths_figure(plt, d / "xz_paths.png", task, runs, layout)
+    tracking_error_figure(plt, d / "tracking_error.png", task, runs, layout)
+    written = [f"{task}/xz_paths.png", f"{task}/tracking_error.png"]
+    for c, run in enumerate(runs):
+        name, color = slug(run[0]["policy"]), colors[c % len(colors)]
+        state_grid_figure(plt, d / f"states_{name}.png", task, run, layout, color)
+        state_grid_figure(plt, d / f"velocities_{name}.png", task, run, layout, color, rates=True)
+        inputs_figure(plt, d / f"inputs_{name}.png", task, run, color)
+        written += [f"{task}/states_{name}.png", f"{task}/velocities_{name}.png", f"{task}/inputs_{name}.png"]
     return written
 
 
@@ -234,9 +269,9 @@ def config_lines(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
-#: Vertebra-coordinate offsets of the published per-vertebra figures: (2D, 3D) index in a
-#: vertebra's state block.
-_COORD = {"x": (0, 0), "z": (1, 2), "theta": (2, 4), "G": (2, 4)}
+#: The coordinate of a published per-vertebra figure (``rms_ex_m[i]`` …): its key in the
+#: state layout (θ in 2D and G in 3D are both the bending angle).
+_COORD = {"x": "x_position", "z": "height", "theta": "bend_angle", "G": "bend_angle"}
 
 
 def reproduced(metric: str, row: dict[str, Any], data: dict[str, np.ndarray] | None, task: str) -> float | None:
@@ -252,8 +287,7 @@ def reproduced(metric: str, row: dict[str, Any], data: dict[str, np.ndarray] | N
     coord = coord.rsplit("_", 1)[0]
     if data is None or i is None or coord not in _COORD or kind not in ("rms", "final"):
         return None
-    dof = _dof(task)
-    col = 2 * dof * i + _COORD[coord][0 if dof == 3 else 1]
+    col = state_layout(task, data["states"].shape[2])[_COORD[coord]][i]
     err = data["states"][:, 1:, col] - data["references"][None, 1 : data["states"].shape[1], col]
     per = np.sqrt(np.mean(err**2, axis=1)) if kind == "rms" else np.abs(err[:, -1])
     return float(np.mean(per))

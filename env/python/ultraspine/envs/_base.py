@@ -88,7 +88,8 @@ def position_mask(n_states: int, dof: int) -> np.ndarray:
 class BendEnv(gym.Env[np.ndarray, np.ndarray]):
     """Base of :class:`Bend2DEnv` and :class:`Bend3DEnv` (see their docstrings)."""
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 1000}
+    # One frame per control step, played back at ``render_fps`` (default 30: slow motion).
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": DEFAULTS["render_fps"]}
     _model = "2d"
 
     def __init__(
@@ -109,8 +110,9 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
         #: Control steps of one episode of this task (the registered ``max_episode_steps``
         #: for the default timing; 399 / 79 with ``timing="paper"``).
         self.episode_steps: int = info["episode_steps"]
-        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.dt)}
+        self.metadata = {**type(self).metadata, "render_fps": int(kw["render_fps"])}
         self.render_mode = render_mode
+        self._render_inset = bool(kw["render_inset"])
         self.width, self.height = int(width), int(height)
         self.observation_space, self.action_space = spaces_of(self._task)
         self._reset_noise_scale = float(kw["reset_noise_scale"])
@@ -160,7 +162,7 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def render(self):
         if self.render_mode == "rgb_array":
-            return self._task.render(self.width, self.height)
+            return self._task.render(self.width, self.height, self._render_inset)
         if self.render_mode == "human":
             self._show(force=True)
         return None
@@ -187,7 +189,7 @@ class BendEnv(gym.Env[np.ndarray, np.ndarray]):
             return
         import matplotlib.pyplot as plt
 
-        frame = self._task.render(self.width, self.height)
+        frame = self._task.render(self.width, self.height, self._render_inset)
         if self._window is None:
             fig, ax = plt.subplots()
             ax.set_axis_off()

@@ -106,6 +106,26 @@ class Bend2DEnv(BendEnv):
     | ``reset_noise_scale`` | 0.0 | m and rad |
     | ``render_mode`` | ``None`` | ``"rgb_array"``: side view drawn in Rust; ``"human"``: the same frames in a matplotlib window (none when headless) |
     | ``width``, ``height`` | 480, 480 | frame size, pixels |
+    | ``render_fps`` | 30 | playback rate of the frames, ``metadata["render_fps"]`` (an integer, 1 to 240; see Rendering) |
+    | ``render_inset`` | ``True`` | draw the zoomed inset of the top vertebra |
+
+    ## Rendering
+    An ``rgb_array`` frame is the side view (x–z plane): the vertebrae (legs and nodes), the
+    cables coloured by tension from blue (slack) to red (≥ ``_core.TENSION_SCALE`` = 50 N),
+    the reference paths of the vertebra centres and their current targets (green). Written on
+    it: the simulated time and the top vertebra's position error in mm (top left) and the
+    tension colour scale with its end values (top right); with ``render_inset`` (default), a
+    square under the scale magnifies the top vertebra around its target, 24 mm across with a
+    5 mm scale bar, so a 1 mm error is visible. Frames are deterministic: the same state gives
+    the same pixels.
+
+    Recorded videos (``gymnasium.wrappers.RecordVideo``) hold one frame per control step,
+    played at ``render_fps``: slow motion, at ``render_fps`` × control period of real time
+    (1/33 at the default 1 ms period: the 0.6 s episode lasts 20 s; 1/3333 with
+    ``timing="paper"``, whose period is 10 µs). Playing at the control rate instead would need
+    1000 (or 100 000) fps, which players and decoders read as 0 fps. Frames are drawn for every
+    step rather than every k-th so no step's motion is lost, and the 79-step 3D paper run still
+    makes a 2.6 s video.
 
     ## Version History
     * v0: initial version.

@@ -75,6 +75,10 @@ class Bend3DEnv(BendEnv):
     ### Truncation
     Only through ``max_episode_steps`` = 600 (0.6 s at 1 ms), set by ``gymnasium.make``.
 
+    ## Rendering
+    As :class:`~ultraspine.envs.Bend2DEnv` (``render_fps``, ``render_inset``): frames show
+    every vertebra, the inset the top one.
+
     ## Arguments
     As :class:`~ultraspine.envs.Bend2DEnv`, plus ``vertebrae`` (1 to 7, default 3: from 8 on the
     bending reference has poses without a static equilibrium; ``ultraspine._core.MAX_TASK_VERTEBRAE``).

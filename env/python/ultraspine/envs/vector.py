@@ -45,7 +45,11 @@ class BendVectorEnv(VectorEnv):
     :data:`TERMINATION_REASONS`) with the usual ``_key`` masks.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 1000, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "render_fps": DEFAULTS["render_fps"],
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
     _model = "2d"
 
     def __init__(
@@ -68,8 +72,9 @@ class BendVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.max_episode_steps = limit
         self.dt: float = info["control_period"]
-        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.dt)}
+        self.metadata = {**type(self).metadata, "render_fps": int(kw["render_fps"])}
         self.render_mode = render_mode
+        self._render_inset = bool(kw["render_inset"])
         self.width, self.height = int(width), int(height)
         self.single_observation_space, self.single_action_space = spaces_of(self._batch)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -154,7 +159,9 @@ class BendVectorEnv(VectorEnv):
 
     def render(self):
         if self.render_mode == "rgb_array":
-            return tuple(self._batch.render(i, self.width, self.height) for i in range(self.num_envs))
+            return tuple(
+                self._batch.render(i, self.width, self.height, self._render_inset) for i in range(self.num_envs)
+            )
         return None
 
     def close_extras(self, **kwargs):
