@@ -872,7 +872,6 @@ impl BatchOut {
 /// The extension module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
     m.add_class::<Simulator>()?;
     m.add_class::<PyBendTask>()?;
     m.add_class::<PyBendTaskBatch>()?;
@@ -884,9 +883,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::run_episode, m)?)?;
     m.add_function(wrap_pyfunction!(bench::summarize_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(bench::metrics_of_trajectory, m)?)?;
-    m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
-    m.add("InfeasiblePoseError", py.get_type::<errors::InfeasiblePoseError>())?;
-    m.add("PluginError", py.get_type::<errors::PluginError>())?;
+    errors::register(m)?;
     m.add("TENSION_SCALE", render::TENSION_SCALE)?;
     m.add("ENV_DEFAULTS", EnvOptions::defaults_json())?;
     m.add("MAX_TASK_VERTEBRAE", options::MAX_TASK_VERTEBRAE)?;

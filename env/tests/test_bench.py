@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
+import signal
 import struct
 import subprocess
 import sys
@@ -426,3 +428,81 @@ def test_ctrl_c_stops_the_run_and_keeps_the_finished_policies(tmp_path, policies
     check_result(load(out, "bend2d", "feedforward"), "bend2d", "feedforward", 20)
     assert not (out / "bend2d" / "zero-change.json").exists()
     assert "`feedforward`" in (out / "report.md").read_text()
+
+
+@pytest.mark.parametrize(
+    "source, reason",
+    [
+        ('raise RuntimeError("no GPU on this machine")\n', "RuntimeError: no GPU on this machine"),
+        ("def act(obs:\n", "SyntaxError: "),
+        ("import no_such_dependency_anywhere\n", "ModuleNotFoundError: No module named 'no_such_dependency_anywhere'"),
+    ],
+)
+def test_a_py_module_that_fails_to_import_is_refused_in_one_line(tmp_path, monkeypatch, capsys, source, reason):
+    (tmp_path / "broken_policies.py").write_text(source)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    try:
+        out = tmp_path / "out"
+        assert bench(out, "--task", "bend2d", "--policy", "py:broken_policies:Pd", "--steps", "2") == 2
+    finally:
+        sys.modules.pop("broken_policies", None)
+    err = capsys.readouterr().err
+    assert err.startswith(
+        "ultraspine bench: error: cannot import module 'broken_policies' for py:broken_policies:Pd: " + reason
+    ), err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert not out.exists()
+
+
+SIGINT_POLICY = textwrap.dedent(
+    """
+    import os
+    import signal
+
+    class CtrlCInThirdEpisode:
+        \"\"\"Presses Ctrl-C (a real SIGINT to its own process) in episode 2's third step.\"\"\"
+        env_kwargs = {"action_mode": "metres", "reference_lookahead": (1,)}
+
+        def reset(self, seed):
+            self.seed, self.k = seed, 0
+
+        def act(self, obs):
+            self.k += 1
+            if self.seed == 2 and self.k == 3:
+                os.kill(os.getpid(), signal.SIGINT)
+            return obs[-4:]
+    """
+)
+
+
+def test_ctrl_c_during_a_sweep_keeps_the_finished_episodes_and_runs_and_exits_130(tmp_path):
+    (tmp_path / "sigint_policies.py").write_text(SIGINT_POLICY)
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(
+        'tasks = ["bend2d"]\npolicies = ["zero-change", "py:sigint_policies:CtrlCInThirdEpisode"]\n'
+        "episodes = 4\nsteps = 5\n"
+    )
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
+    run = subprocess.run(
+        [sys.executable, "-m", "ultraspine.cli", "bench", "--sweep", str(sweep), "--out", str(out), "--no-progress"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=300,
+    )
+    assert run.returncode == 128 + signal.SIGINT, run.stderr
+    assert "Traceback" not in run.stderr
+    assert (
+        f"ultraspine bench: interrupted after 6 of 8 episodes; they are kept in {out}, with the results and "
+        "report of every policy whose episodes all finished (1 unfinished; the same command resumes them)"
+    ) in run.stderr, run.stderr
+    # zero-change finished all its episodes: its JSON and the report are written; the
+    # interrupted policy keeps its two finished episodes for a resumed sweep, and has no JSON.
+    check_result(load(out, "bend2d", "zero-change"), "bend2d", "zero-change", 5)
+    assert "`zero-change`" in (out / "report.md").read_text()
+    spec = "py:sigint_policies:CtrlCInThirdEpisode"
+    assert not (out / "bend2d" / f"{slug(spec)}.json").exists()
+    kept = sorted(p.name for p in (out / "bend2d" / "episodes" / slug(spec)).iterdir())
+    assert kept == ["0000.npz", "0001.npz"]

@@ -4,12 +4,14 @@ never a silent coercion: the environments' kwargs go to Rust as one strictly typ
 anything runs."""
 
 import json
+import math
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import ultraspine
 from ultraspine import _core
+from ultraspine.bench import MAX_EPISODES, BenchError
 from ultraspine.cli import main
 from ultraspine.envs._base import DEFAULTS
 
@@ -116,6 +118,12 @@ def _bench(tmp_path, *args):
         (["--param", "stiffness=nan"], "--param stiffness: must be finite, got nan"),
         (["--param", "damping=inf"], "--param damping: must be finite, got inf"),
         (["--param", "node_mass=0"], "--param: invalid parameter `node_mass`"),
+        (["--plant-param", "node_mass=0"], "--plant-param: invalid parameter `node_mass`"),
+        (["--model-param", "stiffness=-1"], "--model-param: invalid parameter `stiffness`"),
+        (["--episodes", "1000000000"], "--episodes must be in 1..=1000 (every episode is held in memory"),
+        (["--episodes", "0"], "--episodes must be in 1..=1000"),
+        (["--steps", "0"], "--steps must be in 1..=600 for bend2d, got 0"),
+        (["--steps", "601"], "--steps must be in 1..=600 for bend2d, got 601"),
     ],
 )
 def test_bench_refuses_bad_flags_before_running_with_exit_2(tmp_path, capsys, args, message):
@@ -124,6 +132,116 @@ def test_bench_refuses_bad_flags_before_running_with_exit_2(tmp_path, capsys, ar
     err = capsys.readouterr().err
     assert message in err, err
     assert not (tmp_path / "out").exists()
+
+
+SWEEP_HEAD = 'tasks = ["bend2d", "bend3d"]\npolicies = ["zero-change"]\n'
+
+
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        ("episodes = 1000000000\n", "episodes must be in 1..=1000 (every episode is held in memory"),
+        ("episodes = true\n", "episodes must be an integer, got True"),
+        ("steps = 0\n", "steps must be in 1..=600 for bend2d, got 0"),
+        ("steps = 100000\n", "steps must be in 1..=600 for bend2d, got 100000"),
+        ("steps = 2.5\n", "steps must be an integer, got 2.5"),
+        ("seed = -1\n", "seed must be in 0..=18446744073709551615, got -1"),
+        (
+            "seed = 18446744073709551615\nepisodes = 2\n",
+            "seed must be in 0..=18446744073709551615 for every episode; with 2 episodes from "
+            "18446744073709551615 the last is 18446744073709551616",
+        ),
+        ("vertebrae = [11]\n", "vertebrae must be in 1..=7, got 11"),
+        ("vertebrae = [0]\n", "vertebrae must be in 1..=7, got 0"),
+        ("vertebrae = [true]\n", "vertebrae must be an integer, got True"),
+        ("vertebrae = [3, 2.5]\n", "vertebrae must be an integer, got 2.5"),
+        ("[[params]]\nstiffness = -1.0\n", "params[0]: invalid parameter `stiffness`: must be finite and >= 0, got -1"),
+        ("[[params]]\n[[params]]\ndamping = nan\n", "params[1] damping: must be finite, got nan"),
+        ("[[params]]\nstiffness = inf\n", "params[0] stiffness: must be finite, got inf"),
+        ("[[params]]\nnode_mass = 0.0\n", "params[0]: invalid parameter `node_mass`: must be finite and > 0, got 0"),
+        (
+            "[[params]]\nplant = { node_mass = 0.0 }\n",
+            "params[0].plant: invalid parameter `node_mass`: must be finite and > 0, got 0",
+        ),
+        ("[[params]]\nmodel = { damping = -2.0 }\n", "params[0].model: invalid parameter `damping`"),
+        ("[[params]]\nstiffness = true\n", "params[0] stiffness: must be a number, got True"),
+        ('[[params]]\nstiffness = "2000"\n', "params[0] stiffness: must be a number, got '2000'"),
+    ],
+)
+def test_a_sweep_value_the_flags_would_refuse_is_refused_naming_file_key_and_value(tmp_path, capsys, body, message):
+    """The sweep file's values go through the check of the flags (``bench.check_run``) before
+    any episode runs: exit 2, one message naming the file, the key and the value."""
+    f = tmp_path / "sweep.toml"
+    f.write_text(SWEEP_HEAD + body)
+    out = tmp_path / "out"
+    assert main(["bench", "--sweep", str(f), "--no-progress", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"ultraspine bench: error: {f}: {message}" in err, err
+    assert "Traceback" not in err and not out.exists()
+
+
+def test_the_episode_bound_is_what_memory_allows():
+    """MAX_EPISODES's documented cost: an episode of the largest task (bend3d, 7 vertebrae, 600
+    steps) returns 1.35 MB of trajectories, so the bound keeps a run's results, with the
+    stacked copy its .npz is written from, under 3 GB."""
+    r = _core.run_episode("bend3d-paper", "zero-change", vertebrae=7, steps=2)
+    rows = [v for v in r.values() if isinstance(v, np.ndarray)]
+    # Every array has a row per step (or per step and the initial state): scale to 600 steps.
+    per_episode = sum(a.nbytes / a.shape[0] for a in rows) * 601
+    assert per_episode == pytest.approx(1.35e6, rel=0.01)
+    assert MAX_EPISODES * per_episode * 2 < 3e9
+
+
+def test_a_sweep_file_that_is_not_utf8_is_refused_naming_it(tmp_path, capsys):
+    f = tmp_path / "latin1.toml"
+    f.write_bytes(SWEEP_HEAD.encode() + "# Stéphane's sweep\n".encode("latin-1"))
+    assert main(["bench", "--sweep", str(f), "--no-progress", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"{f}: not UTF-8 text (byte " in err and "b'\\xe9'" in err, err
+    assert "Traceback" not in err
+
+
+def test_every_package_error_derives_from_ultraspine_error_and_keeps_its_builtin_base(tmp_path):
+    """``except ultraspine.UltraSpineError`` catches every error of the package's own making;
+    ``except ValueError`` (or RuntimeError, ...) still catches what it caught before."""
+    from ultraspine.learned import UnsupportedArchitecture
+    from ultraspine.policies import MissingNormalizerError
+    from ultraspine.raycluster import RayConnectionError, RayUnavailableError
+
+    assert ultraspine.UltraSpineError is _core.UltraSpineError and "UltraSpineError" in ultraspine.__all__
+    bases = {
+        ultraspine.SimulationError: RuntimeError,
+        ultraspine.InfeasiblePoseError: ValueError,
+        ultraspine.PluginError: ValueError,
+        BenchError: ValueError,
+        UnsupportedArchitecture: ValueError,
+        MissingNormalizerError: FileNotFoundError,
+        RayUnavailableError: ImportError,
+        RayConnectionError: ConnectionError,
+    }
+    for cls, builtin in bases.items():
+        assert issubclass(cls, ultraspine.UltraSpineError) and issubclass(cls, builtin), cls
+        assert cls.__doc__, cls
+    # Raised for real, from Rust and from Python.
+    sim = ultraspine.Simulator("bend3d", 1)
+    x = sim.state()
+    x[4], x[10] = math.pi / 2 - 1.2e-3, 20.0  # G next to the singularity, turning onto it
+    sim.set_state(x)
+    with pytest.raises(ultraspine.UltraSpineError) as e:
+        sim.step(sim.initial_rest_lengths())
+    assert type(e.value) is ultraspine.SimulationError and isinstance(e.value, RuntimeError)
+    with pytest.raises(ultraspine.UltraSpineError) as e:
+        ultraspine.Simulator("bend2d").inverse_statics(ultraspine.Simulator("bend2d").state(), min_tension=1e6)
+    assert type(e.value) is ultraspine.InfeasiblePoseError and isinstance(e.value, ValueError)
+    not_a_library = tmp_path / "policy.so"
+    not_a_library.write_text("not ELF")
+    with pytest.raises(ValueError) as e:
+        _core.Controller(f"plugin:{not_a_library}", "bend2d")
+    assert type(e.value) is ultraspine.PluginError and isinstance(e.value, ultraspine.UltraSpineError)
+    from ultraspine.bench import resolve
+
+    with pytest.raises(ultraspine.UltraSpineError, match="unknown policy"):
+        resolve("no-such-policy", "bend2d")
 
 
 def test_bench_refuses_an_output_path_under_a_file_before_running(tmp_path, capsys):

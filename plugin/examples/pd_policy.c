@@ -6,9 +6,12 @@
  *
  *   cc -shared -fPIC -O2 -I plugin/include plugin/examples/pd_policy.c -o pd_policy.so
  *
- * -DPD_WRONG_ABI and -DPD_WRONG_DIMS build deliberately incompatible plugins, and
- * -DPD_FAIL_AT_STEP=k one whose act fails at step k (for tests).
+ * -DPD_WRONG_ABI and -DPD_WRONG_DIMS build deliberately incompatible plugins, and (for tests)
+ * -DPD_FAIL_AT_STEP=k one whose act returns an error code at step k, -DPD_NAN_AT_STEP=k and
+ * -DPD_NEGATIVE_AT_STEP=k one that answers a NaN or a negative rest length there, and
+ * -DPD_FAIL_RESET one whose reset fails. Each makes the episode fail at that step.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -75,7 +78,11 @@ UltraspinePolicy *ultraspine_policy_create(const UltraspineTask *task, char *err
 int32_t ultraspine_policy_reset(UltraspinePolicy *policy, uint64_t seed) {
     (void)policy;
     (void)seed; /* deterministic */
+#ifdef PD_FAIL_RESET
+    return 3;
+#else
     return 0;
+#endif
 }
 
 int32_t ultraspine_policy_act(UltraspinePolicy *p, uint32_t step, const double *state, uint32_t n_states,
@@ -96,6 +103,12 @@ int32_t ultraspine_policy_act(UltraspinePolicy *p, uint32_t step, const double *
         double u = u_ref[j] - p->kp * e - p->kd * de;
         rest_lengths[j] = u > 1e-3 ? u : 1e-3; /* rest lengths stay positive */
     }
+#ifdef PD_NAN_AT_STEP
+    if (step == PD_NAN_AT_STEP) rest_lengths[n_cables - 1] = NAN;
+#endif
+#ifdef PD_NEGATIVE_AT_STEP
+    if (step == PD_NEGATIVE_AT_STEP) rest_lengths[0] = -0.01;
+#endif
     return 0;
 }
 

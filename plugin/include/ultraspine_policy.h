@@ -23,8 +23,19 @@
  * Threading: one instance is used from one thread at a time; different instances may be used
  * from different threads. Every pointer passed in stays valid only for the duration of the
  * call (copy what must be kept; `ultraspine_policy_create` must copy the task arrays).
- * Return codes: 0 = success; any other value = failure (UltraSpine then holds the previous
- * input for that step and counts a failure in the diagnostics).
+ * Return codes: 0 = success; any other value = failure.
+ *
+ * A failure ends the episode: a non-zero return from act (or from the reset before it), or a
+ * rest length that is NaN, infinite or not positive, stops the run at that control step with
+ * an error naming the plugin, the step and the reason ("act returned error code 2", "act
+ * returned a non-finite rest length: cable 3 is NaN m"); `ultraspine bench` records that
+ * policy's run as failed (status "failed", the reason in "error", exit code 1), exactly as for
+ * a Python policy that raises or returns NaN. UltraSpine does not substitute an input for a
+ * plugin that did not give one: a benchmark score must be the plugin's own. (The built-in MPCs
+ * are different: an unsolved QP is part of their documented behaviour, they answer with their
+ * fallback input and the step is counted in "solver_failures". A plugin that wants that
+ * behaviour implements its own fallback and returns 0.) Positive rest lengths outside the
+ * cables' range are applied as given.
  */
 #ifndef ULTRASPINE_POLICY_H
 #define ULTRASPINE_POLICY_H

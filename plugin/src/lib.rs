@@ -5,7 +5,16 @@
 //! other [`Policy`]: the closed-loop runner, the benchmark and the Gymnasium side see no
 //! difference. Loading checks, before anything of the plugin runs but its two query
 //! functions, that the ABI version is [`ABI_VERSION`] and that the plugin's dimensions fit the
-//! task, and refuses the plugin with a message otherwise.
+//! task, and refuses the plugin with a message otherwise (a library `dlopen` refuses: with the
+//! loader's reason).
+//!
+//! A plugin that fails during an episode (an error code from `act` or from the `reset` before
+//! it, or a rest length that is NaN, infinite or not positive) ends the episode with
+//! [`ControlError::External`] naming the plugin, the step and the reason: the host never
+//! substitutes an input for a policy that gave none, so whatever measures a plugin measures
+//! the plugin's own answers, as it does for a Python policy (whose exception or NaN fails its
+//! run too). An MPC's unsolved QP is another thing: its fallback input is the controller's
+//! documented answer, counted in the diagnostics.
 //!
 //! A plugin runs in this process: a plugin that corrupts memory or aborts takes the host with
 //! it. What the ABI does guarantee is that no Rust panic and no Rust type crosses it.
@@ -16,7 +25,7 @@ use std::time::Instant;
 
 use libloading::Library;
 use thiserror::Error;
-use ultraspine_controllers::{Action, ControlError, Diagnostics, Observation, Policy, SolveStatus};
+use ultraspine_controllers::{Action, ControlError, Diagnostics, Observation, Policy};
 use ultraspine_core::Task;
 
 /// The ABI version this loader speaks (`ULTRASPINE_POLICY_ABI_VERSION` in the header).
@@ -114,8 +123,8 @@ pub struct PluginPolicy {
     destroy_fn: DestroyFn,
     n_states: usize,
     n_cables: usize,
-    last_input: Vec<f64>,
-    initial_input: Vec<f64>,
+    /// The code the last `ultraspine_policy_reset` returned (reported by the next `act`).
+    reset_code: i32,
     output: Vec<f64>,
     /// Keeps the code of the functions above mapped; dropped last (see `Drop`).
     _library: Library,
@@ -128,6 +137,19 @@ unsafe impl Send for PluginPolicy {}
 // SAFETY: no `&self` method calls into the plugin (only `name`, which reads a Rust string);
 // every call into the plugin takes `&mut self`, so shared references cannot race in it.
 unsafe impl Sync for PluginPolicy {}
+
+/// The loader's own words: libloading's error says only "dlopen failed" and carries the
+/// reason (`dlerror()`: a missing dependency, a wrong ELF class, an undefined symbol) as its
+/// source.
+fn loader_reason(e: &libloading::Error) -> String {
+    let mut words = vec![e.to_string()];
+    let mut source = std::error::Error::source(e);
+    while let Some(s) = source {
+        words.push(s.to_string());
+        source = s.source();
+    }
+    words.join(": ")
+}
 
 fn symbol<T: Copy>(lib: &Library, path: &Path, name: &'static str) -> Result<T, PluginError> {
     let mut bytes = name.as_bytes().to_vec();
@@ -154,7 +176,7 @@ impl PluginPolicy {
         // definition (the user names it), and nothing of ours runs in them.
         let library = unsafe { Library::new(path) }.map_err(|e| PluginError::Load {
             path: path.to_owned(),
-            message: e.to_string(),
+            message: loader_reason(&e),
         })?;
         let abi: AbiVersionFn = symbol(&library, path, "ultraspine_policy_abi_version")?;
         let dims: DimensionsFn = symbol(&library, path, "ultraspine_policy_dimensions")?;
@@ -234,21 +256,31 @@ impl PluginPolicy {
             destroy_fn,
             n_states,
             n_cables,
-            last_input: task.initial_rest_lengths.clone(),
-            initial_input: task.initial_rest_lengths.clone(),
+            reset_code: 0,
             output: vec![0.0; n_cables],
             _library: library,
         })
     }
 
-    fn hold(&self, t0: Instant) -> Action {
-        let mut diagnostics = Diagnostics::trivial(t0.elapsed().as_secs_f64());
-        diagnostics.status = SolveStatus::NumericalTrouble;
-        diagnostics.fallback = true;
-        Action {
-            rest_lengths: self.last_input.clone(),
-            diagnostics,
+    /// The error that ends the episode when the plugin fails at `step`.
+    fn failure(&self, step: usize, message: String) -> ControlError {
+        ControlError::External {
+            policy: self.name.clone(),
+            step,
+            message,
         }
+    }
+
+    /// Why the rest lengths in `output` cannot be applied: the first that is NaN, infinite
+    /// or not positive (a cable's rest length is a length; the plant refuses the others).
+    fn unusable_output(&self) -> Option<String> {
+        let (j, u) = self
+            .output
+            .iter()
+            .enumerate()
+            .find(|(_, u)| !u.is_finite() || **u <= 0.0)?;
+        let what = if u.is_finite() { "non-positive" } else { "non-finite" };
+        Some(format!("act returned a {what} rest length: cable {j} is {u} m"))
     }
 }
 
@@ -258,10 +290,9 @@ impl Policy for PluginPolicy {
     }
 
     fn reset(&mut self, seed: u64) {
-        self.last_input.clone_from(&self.initial_input);
         // SAFETY: `instance` came from this plugin's create and is not destroyed yet. A
-        // failed reset is reported by the plugin's next act, which is where it matters.
-        unsafe { (self.reset_fn)(self.instance, seed) };
+        // failed reset fails the plugin's next act (`Policy::reset` cannot fail).
+        self.reset_code = unsafe { (self.reset_fn)(self.instance, seed) };
     }
 
     fn act(&mut self, obs: &Observation<'_>) -> Result<Action, ControlError> {
@@ -272,6 +303,9 @@ impl Policy for PluginPolicy {
                 "{} was created for {} states / {} cables",
                 self.name, self.n_states, self.n_cables
             )));
+        }
+        if self.reset_code != 0 {
+            return Err(self.failure(obs.step, format!("reset returned error code {}", self.reset_code)));
         }
         // SAFETY: valid instance; `state` and `output` have the lengths passed with them.
         let rc = unsafe {
@@ -284,12 +318,17 @@ impl Policy for PluginPolicy {
                 self.n_cables as u32,
             )
         };
-        // A failing plugin (error code, or a non-finite or non-positive rest length) is
-        // treated like an unsolved QP: hold the previous input and say so in the diagnostics.
-        if rc != 0 || self.output.iter().any(|u| !u.is_finite() || *u <= 0.0) {
-            return Ok(self.hold(t0));
+        // A failing plugin (an error code, or a rest length that is not a length) fails the
+        // episode, as a Python policy's exception or NaN does: the benchmark reports the run as
+        // failed with this reason instead of scoring a controller that did not answer. (An
+        // MPC's unsolved QP is another thing: the controller answered, with its documented
+        // fallback, and the step counts as a solver failure.)
+        if rc != 0 {
+            return Err(self.failure(obs.step, format!("act returned error code {rc}")));
         }
-        self.last_input.clone_from(&self.output);
+        if let Some(message) = self.unusable_output() {
+            return Err(self.failure(obs.step, message));
+        }
         Ok(Action {
             rest_lengths: self.output.clone(),
             diagnostics: Diagnostics::trivial(t0.elapsed().as_secs_f64()),

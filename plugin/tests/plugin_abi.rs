@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use ultraspine_controllers::{Feedforward, Policy, RunOptions, run_episode};
+use ultraspine_controllers::{ControlError, Feedforward, Policy, RunError, RunOptions, run_episode};
 use ultraspine_core::{Task, TaskName};
 use ultraspine_plugin::{PluginError, PluginPolicy};
 
@@ -134,28 +134,96 @@ fn missing_file_and_foreign_library_are_refused() {
         ),
         "{err}"
     );
-    // A file that is not a shared library at all.
+    // A file that is not a shared library at all: the loader's reason is in the message.
     let err = PluginPolicy::load(&src, &task).err().expect("refused");
     assert!(matches!(err, PluginError::Load { .. }), "{err}");
+    assert!(err.to_string().contains("file too short"), "{err}");
 }
 
 #[test]
-fn a_failing_plugin_step_holds_the_last_input() {
-    let path = build(
-        &root().join("examples/pd_policy.c"),
-        "pd_fail_at_5",
-        &["-DPD_FAIL_AT_STEP=5"],
-    );
+fn a_plugin_the_loader_refuses_is_reported_with_the_loaders_reason() {
+    // A plugin linked against a library that is gone: dlopen fails, and says which.
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("missing_dependency");
+    std::fs::create_dir_all(&dir).unwrap();
+    let dep_src = dir.join("dep.c");
+    std::fs::write(&dep_src, "int ultraspine_test_dep(void) { return 1; }\n").unwrap();
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let dep = dir.join("libultraspine_test_dep.so");
+    let ok = Command::new(&cc)
+        .args(["-shared", "-fPIC", "-o"])
+        .arg(&dep)
+        .arg(&dep_src)
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let plugin = dir.join("needs_dep.so");
+    let ok = Command::new(&cc)
+        .args(["-shared", "-fPIC", "-std=c99", "-I"])
+        .arg(root().join("include"))
+        .arg(root().join("examples/pd_policy.c"))
+        .arg("-L")
+        .arg(&dir)
+        .args(["-Wl,--no-as-needed", "-lultraspine_test_dep", "-o"])
+        .arg(&plugin)
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    std::fs::remove_file(&dep).unwrap();
     let task = Task::new(TaskName::Bend2d, 1).unwrap();
-    let mut plugin = PluginPolicy::load(&path, &task).unwrap();
+    let err = PluginPolicy::load(&plugin, &task).err().expect("refused");
+    let text = err.to_string();
+    assert!(matches!(err, PluginError::Load { .. }), "{text}");
+    assert!(
+        text.contains("libultraspine_test_dep.so: cannot open shared object file"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_failing_plugin_fails_the_episode_at_that_step_with_the_reason() {
+    let task = Task::new(TaskName::Bend2d, 1).unwrap();
     let options = RunOptions {
         steps: Some(10),
         ..RunOptions::default()
     };
-    let ep = run_episode(&task, &mut plugin, &options).unwrap();
-    assert_eq!(ep.metrics.solver_failures, 1, "{:?}", ep.metrics);
-    assert!(ep.diagnostics[5].fallback && !ep.diagnostics[4].fallback);
-    assert_eq!(ep.inputs[5], ep.inputs[4], "the failed step holds the previous input");
+    let cases = [
+        ("pd_fail_at_5", "-DPD_FAIL_AT_STEP=5", 5, "act returned error code 2"),
+        (
+            "pd_nan_at_5",
+            "-DPD_NAN_AT_STEP=5",
+            5,
+            "act returned a non-finite rest length: cable 3 is NaN m",
+        ),
+        (
+            "pd_negative_at_5",
+            "-DPD_NEGATIVE_AT_STEP=5",
+            5,
+            "act returned a non-positive rest length: cable 0 is -0.01 m",
+        ),
+        ("pd_fail_reset", "-DPD_FAIL_RESET", 0, "reset returned error code 3"),
+    ];
+    for (name, define, at, reason) in cases {
+        let path = build(&root().join("examples/pd_policy.c"), name, &[define]);
+        let mut plugin = PluginPolicy::load(&path, &task).unwrap();
+        let err = run_episode(&task, &mut plugin, &options).expect_err("the episode fails");
+        match &err {
+            RunError::Policy {
+                step,
+                source: ControlError::External { policy, message, .. },
+            } => {
+                assert_eq!(*step, at, "{err}");
+                assert_eq!(policy, &format!("plugin:{name}"));
+                assert_eq!(message, reason);
+            }
+            other => panic!("expected the plugin's failure, got {other}"),
+        }
+    }
+}
+
+#[test]
+fn a_plugin_state_of_another_shape_is_refused_before_the_plugin_runs() {
+    let path = pd_plugin();
+    let mut plugin = PluginPolicy::load(&path, &Task::new(TaskName::Bend2d, 1).unwrap()).unwrap();
     // A state of another model shape is a typed error, not a call into the plugin.
     let task3 = Task::new(TaskName::Bend3d, 3).unwrap();
     let obs = ultraspine_controllers::Observation {

@@ -10,6 +10,11 @@
 both with ``max_episode_steps`` = the task's length (600 control steps of 1 ms). The Rust
 simulator is :class:`ultraspine.Simulator`; the stable-baselines3 adapter of the vector envs is
 :class:`ultraspine.sb3.SB3VecEnv`.
+
+Every error of the package's own making derives from :class:`ultraspine.UltraSpineError` and
+from the built-in exception it has always been (``SimulationError`` a ``RuntimeError``,
+``InfeasiblePoseError``, ``PluginError`` and ``ultraspine.bench.BenchError`` a ``ValueError``,
+...; the table is in env/README.md), so ``except ValueError`` still catches them.
 """
 
 from __future__ import annotations
@@ -19,9 +24,9 @@ import copyreg
 import gymnasium as gym
 
 from . import _core
-from ._core import InfeasiblePoseError, PluginError, SimulationError, Simulator
+from ._core import InfeasiblePoseError, PluginError, SimulationError, Simulator, UltraSpineError
 
-__all__ = ["Simulator", "SimulationError", "InfeasiblePoseError", "PluginError", "EPISODE_STEPS"]
+__all__ = ["Simulator", "UltraSpineError", "SimulationError", "InfeasiblePoseError", "PluginError", "EPISODE_STEPS"]
 __version__ = "0.1.0"
 
 #: Control steps of an episode of the default timing (0.5 s bend + 0.1 s hold at 1 ms).

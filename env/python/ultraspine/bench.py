@@ -43,6 +43,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _core
+from ._core import UltraSpineError
 from .envs._base import options_json, task_options
 from .learned import INFERENCE
 from .policies import builtin_name
@@ -106,7 +107,7 @@ class ParamSet:
 PARAMETERS: tuple[str, ...] = tuple(_core.PARAMETERS)
 
 
-class BenchError(ValueError):
+class BenchError(UltraSpineError, ValueError):
     """A benchmark request that cannot be run (unknown task or policy, a policy that does not
     fit the task); the message says what is wrong and what is accepted."""
 
@@ -163,8 +164,11 @@ def _python_object(target: str) -> Any:
         raise BenchError(f"py: policies are py:module:attr, got py:{target}")
     try:
         module = importlib.import_module(module_name)
-    except ImportError as e:
-        raise BenchError(f"cannot import module {module_name!r} for py:{target}: {e}") from e
+    except Exception as e:  # noqa: BLE001 - any error of the user's module refuses the policy
+        # One line naming the module and the error (a SyntaxError, or whatever its top level
+        # raised), not the traceback of our import machinery.
+        reason = " ".join(error_text(e).split())
+        raise BenchError(f"cannot import module {module_name!r} for py:{target}: {reason}") from e
     obj: Any = module
     for part in attr.split("."):
         if not hasattr(obj, part):
@@ -381,8 +385,8 @@ def run_policy(
 ) -> PolicyResult:
     """``episodes`` episodes of one policy on one task (``progress`` gets the control steps
     done since the last call)."""
-    if episodes < 1:
-        raise BenchError(f"episodes must be >= 1, got {episodes}")
+    if not 1 <= episodes <= MAX_EPISODES:
+        raise BenchError(f"episodes must be in 1..={MAX_EPISODES}, got {episodes}")
     resolved = resolved or resolve(spec, task, vertebrae)
     results = []
     for e in range(episodes):
@@ -462,14 +466,12 @@ def main(args) -> int:
         task = check_task(args.task)
         if not args.policy:
             raise BenchError(f"give at least one --policy (one of: {POLICY_FORMS})")
-        if args.episodes < 1:
-            raise BenchError(f"--episodes must be >= 1, got {args.episodes}")
         params = ParamSet(
             both=parse_params(args.param, "--param"),
             plant=parse_params(args.plant_param, "--plant-param"),
             model=parse_params(args.model_param, "--model-param"),
         )
-        check_run(task, args.vertebrae, args.seed, args.episodes, params, args.out)
+        steps = check_run(task, args.vertebrae, args.seed, args.episodes, params, args.out, args.steps)
         # Resolve every policy first: a typo or a wrong plugin fails before hours of MPC.
         resolved = [resolve(spec, task, args.vertebrae, args.inference) for spec in dict.fromkeys(args.policy)]
     except (ValueError, FileNotFoundError, ImportError, _core.PluginError) as e:
@@ -477,11 +479,9 @@ def main(args) -> int:
         # of a policy or flag before anything runs.
         print(f"ultraspine bench: error: {e}", file=sys.stderr)
         return 2
-    episode_steps = _core.Simulator(task, args.vertebrae).episode_steps
-    if args.steps is not None and not 1 <= args.steps <= episode_steps:
-        print(f"ultraspine bench: error: --steps must be in 1..={episode_steps}, got {args.steps}", file=sys.stderr)
-        return 2
-    steps = args.steps or episode_steps
+    except KeyboardInterrupt:
+        print("ultraspine bench: interrupted before any policy ran; nothing written", file=sys.stderr)
+        return 130
     total = steps * args.episodes * len(resolved)
     command = command_line(args)
     failed = 0
@@ -525,36 +525,120 @@ def main(args) -> int:
 #: Seeds are unsigned 64-bit integers (the ChaCha streams' seeds).
 SEED_RANGE = (0, 2**64 - 1)
 
+#: The most episodes of one policy a run or a sweep takes. Every episode's trajectories stay in
+#: memory until the policy's ``.npz`` is written, and are stacked once more to write it: an
+#: episode of the largest task (``bend3d`` with 7 vertebrae, 600 steps: states 601 × 84,
+#: inputs 600 × 56, and the reference beside them) holds 1.35 MB, one of ``bend2d`` 0.1 MB, so
+#: 1000 episodes need up to about 2.7 GB (0.2 GB for ``bend2d``). More is a typo, or a job for
+#: several runs with other seeds.
+MAX_EPISODES = 1000
+
+#: How :func:`check_run` names each setting in its messages: the command-line flags.
+FLAG_NAMES = {
+    "vertebrae": "--vertebrae",
+    "seed": "--seed",
+    "episodes": "--episodes",
+    "steps": "--steps",
+    "params": "--param",
+    "plant_params": "--plant-param",
+    "model_params": "--model-param",
+    "out": "--out",
+}
+
+
+def _integer(name: str, value: Any) -> int:
+    """``value`` if it is an integer (a bool is not, though Python says it is)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise BenchError(f"{name} must be an integer, got {value!r}")
+    return int(value)
+
+
+def check_vertebrae(vertebrae: Any, name: str = "--vertebrae", task: str | None = None) -> int:
+    """A moving-vertebra count of the 3D tasks: an integer in 1..=``MAX_TASK_VERTEBRAE``."""
+    n = _integer(name, vertebrae)
+    if not 1 <= n <= _core.MAX_TASK_VERTEBRAE:
+        of = f" for {task}" if task else ""
+        raise BenchError(f"{name} must be in 1..={_core.MAX_TASK_VERTEBRAE}{of}, got {n}")
+    return n
+
 
 def check_run(
-    task: str, vertebrae: int, seed: int, episodes: int, params: ParamSet | dict[str, float], out: str | Path
-) -> None:
-    """Refuse, before anything runs, what would fail every episode or lose the results: a
-    vertebra count, seed or parameter the task cannot take, an output path under a file.
-    Raises :class:`BenchError` naming the flag."""
-    if task.startswith("bend3d") and not 1 <= vertebrae <= _core.MAX_TASK_VERTEBRAE:
-        raise BenchError(f"--vertebrae must be in 1..={_core.MAX_TASK_VERTEBRAE} for {task}, got {vertebrae}")
-    last = int(seed) + int(episodes) - 1
-    if not (SEED_RANGE[0] <= int(seed) and last <= SEED_RANGE[1]):
+    task: str,
+    vertebrae: int,
+    seed: int,
+    episodes: int,
+    params: ParamSet | dict[str, float],
+    out: str | Path | None = None,
+    steps: int | None = None,
+    *,
+    names: dict[str, str] = FLAG_NAMES,
+) -> int:
+    """Refuse, before anything runs, what would fail every episode, exhaust the memory or lose
+    the results: a vertebra count, seed, episode count, step count or parameter the task cannot
+    take, an output path under a file. The one check of the command-line flags and of a sweep
+    file's values; ``names`` says how each setting is named in the messages (:data:`FLAG_NAMES`,
+    or a sweep file's ``FILE: key``). Raises :class:`BenchError` naming the setting and the
+    value; returns the control steps an episode runs."""
+    check_task(task)
+    if task.startswith("bend3d"):
+        check_vertebrae(vertebrae, names["vertebrae"], task)
+    else:
+        vertebrae = _integer(names["vertebrae"], vertebrae)
+    episodes = _integer(names["episodes"], episodes)
+    if not 1 <= episodes <= MAX_EPISODES:
         raise BenchError(
-            f"--seed must be in 0..={SEED_RANGE[1]} (with --episodes {episodes}: up to {last}), got {seed}"
+            f"{names['episodes']} must be in 1..={MAX_EPISODES} (every episode is held in memory until "
+            f"its policy's results are written), got {episodes}"
+        )
+    seed = _integer(names["seed"], seed)
+    last = seed + episodes - 1
+    if not SEED_RANGE[0] <= seed <= SEED_RANGE[1]:
+        raise BenchError(f"{names['seed']} must be in 0..={SEED_RANGE[1]}, got {seed}")
+    if last > SEED_RANGE[1]:
+        raise BenchError(
+            f"{names['seed']} must be in 0..={SEED_RANGE[1]} for every episode; with {episodes} episodes "
+            f"from {seed} the last is {last}"
         )
     ps = ParamSet.of(params)
-    for flag, values in (("--param", ps.both), ("--plant-param", ps.plant), ("--model-param", ps.model)):
-        for key, value in values.items():
+    for key, values in (("params", ps.both), ("plant_params", ps.plant), ("model_params", ps.model)):
+        for name, value in values.items():
+            if name not in PARAMETERS:
+                raise BenchError(f"{names[key]}: unknown model parameter {name!r} (known: {', '.join(PARAMETERS)})")
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise BenchError(f"{names[key]} {name}: must be a number, got {value!r}")
             if not np.isfinite(value):
-                raise BenchError(f"{flag} {key}: must be finite, got {value}")
-    try:
-        # One step of the cheapest policy builds the task and the plant with these parameters
-        # as the run will (cached for it), so a parameter the model refuses fails here.
-        _core.run_episode(task, "zero-change", vertebrae=vertebrae, steps=1, **ps.core_kwargs())
-    except ValueError as e:
-        raise BenchError(f"--param: {e}") from None
+                raise BenchError(f"{names[key]} {name}: must be finite, got {value}")
+    # One step of the cheapest policy builds the task and the plant with these parameters as
+    # the run will (cached for it), so a parameter the model refuses fails here; each side on
+    # its own, to name the one refused.
+    sides = (
+        ("params", {"params": ps.both}),
+        ("plant_params", {"params": ps.both, "plant_params": ps.plant}),
+        ("model_params", {"params": ps.both, "model_params": ps.model}),
+    )
+    for key, kwargs in sides:
+        if key != "params" and not kwargs[key]:
+            continue
+        try:
+            _core.run_episode(task, "zero-change", vertebrae=vertebrae, steps=1, **kwargs)
+        except ValueError as e:
+            raise BenchError(f"{names[key]}: {e}") from None
+    episode_steps = _core.Simulator(task, vertebrae).episode_steps
+    if steps is not None and not 1 <= _integer(names["steps"], steps) <= episode_steps:
+        raise BenchError(f"{names['steps']} must be in 1..={episode_steps} for {task}, got {steps}")
+    if out is not None:
+        check_out(out, names["out"])
+    return steps or episode_steps
+
+
+def check_out(out: str | Path, name: str = "--out") -> None:
+    """Refuse an output directory that is a file or lies under one (before the run, not after
+    it, when the results would be lost)."""
     path = Path(out)
     for parent in (path, *path.parents):
         if parent.exists():
             if not parent.is_dir():
-                raise BenchError(f"--out {out}: {parent} is a file, not a directory")
+                raise BenchError(f"{name} {out}: {parent} is a file, not a directory")
             break
 
 

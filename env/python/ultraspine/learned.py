@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._core import UltraSpineError
 
 #: Header ``format`` of an export, and its version (bumped when the layout changes; older
 #: exports are re-made).
@@ -46,7 +47,7 @@ VERSION = 1
 INFERENCE = ("auto", "rust", "torch")
 
 
-class UnsupportedArchitecture(ValueError):
+class UnsupportedArchitecture(UltraSpineError, ValueError):
     """The network is not a plain MLP the Rust path evaluates; the message says what is not."""
 
 

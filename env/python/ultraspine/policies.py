@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from ._core import UltraSpineError
 
 #: The built-in controller names.
 CONTROLLERS = ("reference-mpc", "smoothing-mpc", "feedforward", "zero-change")
@@ -62,7 +63,7 @@ class ControllerPolicy:
         return u.astype(np.float32)
 
 
-class MissingNormalizerError(FileNotFoundError):
+class MissingNormalizerError(UltraSpineError, FileNotFoundError):
     """A model trained with observation normalisation whose statistics cannot be found:
     evaluating it without them would score a different (and much worse) policy."""
 

@@ -8,15 +8,17 @@ import os
 import socket
 from typing import Any
 
+from ._core import UltraSpineError
+
 #: How to get Ray (the message of :class:`RayUnavailableError`).
 INSTALL_HINT = "pip install ultraspine[ray]  (in a checkout: pip install -r requirements/ray.txt)"
 
 
-class RayUnavailableError(ImportError):
+class RayUnavailableError(UltraSpineError, ImportError):
     """Ray or RLlib cannot be imported."""
 
 
-class RayConnectionError(ConnectionError):
+class RayConnectionError(UltraSpineError, ConnectionError):
     """The Ray cluster given by ``--ray-address`` (or ``RAY_ADDRESS``) cannot be reached."""
 
 

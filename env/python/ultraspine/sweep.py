@@ -46,13 +46,16 @@ import numpy as np
 import tomllib
 
 from .bench import (
-    PARAMETERS,
+    FLAG_NAMES,
     BenchError,
     EpisodeResult,
     ParamSet,
     PolicyResult,
     Resolved,
+    check_out,
+    check_run,
     check_task,
+    check_vertebrae,
     error_text,
     progress_bar,
     resolve,
@@ -87,16 +90,17 @@ class Variant:
         return "_".join(words)
 
 
-def _flatten(table: dict) -> dict[str, float]:
+def _flatten(table: dict, name: str = "params") -> dict[str, float]:
     """A ``[[params]]`` table as flat keys: ``stiffness`` (plant and model), ``plant.stiffness``
-    and ``model.stiffness`` (its ``plant`` / ``model`` sub-tables)."""
+    and ``model.stiffness`` (its ``plant`` / ``model`` sub-tables); ``name`` names the table in
+    errors."""
     if not isinstance(table, dict):
-        raise BenchError(f"params must be tables ([[params]]), got {table!r}")
+        raise BenchError(f"{name} must be a table ([[params]]), got {table!r}")
     out: dict[str, float] = {}
     for k, v in table.items():
         if k in ("plant", "model"):
             if not isinstance(v, dict):
-                raise BenchError(f"params.{k} must be a table of parameters, got {v!r}")
+                raise BenchError(f"{name}.{k} must be a table of parameters, got {v!r}")
             out.update({f"{k}.{name}": x for name, x in v.items()})
         else:
             out[k] = v
@@ -104,11 +108,12 @@ def _flatten(table: dict) -> dict[str, float]:
 
 
 def param_set(flat) -> ParamSet:
-    """The :class:`ultraspine.bench.ParamSet` of a variant's flat parameters."""
-    parts: dict[str, dict[str, float]] = {"both": {}, "plant": {}, "model": {}}
+    """The :class:`ultraspine.bench.ParamSet` of a variant's flat parameters (values as given:
+    :func:`ultraspine.bench.check_run` refuses those that are not numbers)."""
+    parts: dict[str, dict[str, Any]] = {"both": {}, "plant": {}, "model": {}}
     for k, v in dict(flat).items():
         side, dot, name = k.partition(".")
-        parts[side if dot else "both"][name if dot else k] = float(v)
+        parts[side if dot else "both"][name if dot else k] = v
     return ParamSet(**parts)
 
 
@@ -135,26 +140,45 @@ class Sweep:
     vertebrae: list[int] = field(default_factory=lambda: [3])
     params: list[dict[str, float]] = field(default_factory=lambda: [{}])
 
-    def validate(self) -> "Sweep":
+    def validate(self, source: str | Path | None = None) -> "Sweep":
+        """Refuse, before anything runs, every value the command-line flags would refuse
+        (:func:`ultraspine.bench.check_run`, the one check of both) and what only a sweep can
+        get wrong (the shape of its lists). ``source``: the sweep file, named in every message
+        with the key and the value (None: the values came from the flags)."""
+        where = f"{source}: " if source is not None else ""
         if not self.tasks or not self.policies:
-            raise BenchError("a sweep needs at least one task and one policy")
+            raise BenchError(f"{where}a sweep needs at least one task and one policy")
         for t in self.tasks:
-            check_task(t)
-        if self.episodes < 1:
-            raise BenchError(f"episodes must be >= 1, got {self.episodes}")
-        if self.steps is not None and self.steps < 1:
-            raise BenchError(f"steps must be >= 1, got {self.steps}")
+            try:
+                check_task(t)
+            except BenchError as e:
+                raise BenchError(f"{where}tasks: {e}") from None
         if not self.noise or any(not isinstance(n, bool) for n in self.noise):
-            raise BenchError(f"noise must be a list of true/false, got {self.noise!r}")
-        if not self.vertebrae or any(not isinstance(n, int) or n < 1 for n in self.vertebrae):
-            raise BenchError(f"vertebrae must be a list of integers >= 1, got {self.vertebrae!r}")
-        for p in self.params:
-            for k, v in _flatten(p).items():
-                name = k.partition(".")[2] or k
-                if name not in PARAMETERS:
-                    raise BenchError(f"unknown model parameter {k!r} in params (known: {', '.join(PARAMETERS)})")
-                if not isinstance(v, (int, float)) or isinstance(v, bool):
-                    raise BenchError(f"params {k} must be a number, got {v!r}")
+            raise BenchError(f"{where}noise must be a list of true/false, got {self.noise!r}")
+        if not self.vertebrae:
+            raise BenchError(f"{where}vertebrae must be a list of integers, got {self.vertebrae!r}")
+        for i, p in enumerate(self.params):
+            _flatten(p, f"{where}params[{i}]")
+        for n in self.vertebrae:
+            check_vertebrae(n, f"{where}vertebrae" if source is not None else "--vertebrae")
+        for i, p in enumerate(self.params or [{}]):
+            if source is None:
+                names = FLAG_NAMES
+            else:
+                at = f"{where}params[{i}]"
+                names = {
+                    "vertebrae": f"{where}vertebrae",
+                    "seed": f"{where}seed",
+                    "episodes": f"{where}episodes",
+                    "steps": f"{where}steps",
+                    "params": at,
+                    "plant_params": f"{at}.plant",
+                    "model_params": f"{at}.model",
+                    "out": "--out",
+                }
+            for task in self.tasks:
+                for n in self.vertebrae if task.startswith("bend3d") else [3]:
+                    check_run(task, n, self.seed, self.episodes, param_set(_flatten(p)), None, self.steps, names=names)
         return self
 
     @classmethod
@@ -162,8 +186,15 @@ class Sweep:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"no sweep file at {path}")
+        raw = path.read_bytes()
         try:
-            data = tomllib.loads(path.read_text())
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise BenchError(
+                f"{path}: not UTF-8 text (byte {e.start} is {raw[e.start : e.start + 1]!r}); TOML files are UTF-8"
+            ) from None
+        try:
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
             raise BenchError(f"{path}: not valid TOML: {e}") from e
         unknown = set(data) - set(SWEEP_KEYS)
@@ -178,15 +209,13 @@ class Sweep:
                 v = [v]
             if key in ("tasks", "policies") and any(not isinstance(x, str) for x in v):
                 raise BenchError(f"{path}: {key} must be a list of strings, got {v!r}")
-            if key in ("episodes", "seed", "steps") and (not isinstance(v, int) or isinstance(v, bool)):
-                raise BenchError(f"{path}: {key} must be an integer, got {v!r}")
             if key == "params" and any(not isinstance(x, dict) for x in v):
                 raise BenchError(f"{path}: params must be tables ([[params]]), got {v!r}")
             kw[key] = v
         for key in ("tasks", "policies"):
             if key not in kw:
                 raise BenchError(f"{path}: missing `{key}`")
-        return cls(**kw).validate()
+        return cls(**kw).validate(path)
 
     def variants(self) -> list[Variant]:
         out = []
@@ -356,36 +385,49 @@ def run_sweep(
     todo = [k for k in keys if not (resume and episode_path(out, sweep, k).is_file())]
     bar = progress_bar(len(keys), progress, unit="episode", initial=len(keys) - len(todo))
     t0 = time.perf_counter()
+    interrupted = False
     try:
         if ray:
             _run_ray(todo, sweep, out, bar, address)
         else:
             _run_local(todo, sweep, out, bar, policies)
+    except KeyboardInterrupt:
+        # Ctrl-C: every finished episode is already on disk (save_episode is atomic); summarise
+        # the runs whose episodes are all in, and leave the rest for a resumed sweep.
+        interrupted = True
     finally:
         bar.close()
     wall = time.perf_counter() - t0
-    failed = gather(sweep, out, keys, command)
+    done = sum(episode_path(out, sweep, k).is_file() for k in keys)
+    failed, pending = gather(sweep, out, keys, command)
     return {
         "episodes": len(keys),
-        "ran": len(todo),
+        "ran": done - (len(keys) - len(todo)),
         "skipped": len(keys) - len(todo),
         "failed_policies": failed,
+        "pending_policies": pending,
+        "interrupted": interrupted,
         "wall_time_s": wall,
     }
 
 
-def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | None = None) -> int:
+def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | None = None) -> tuple[int, int]:
     """Summarise the stored episodes into each policy's JSON and write the reports; returns
-    the number of (variant, task, policy) runs with a failed episode."""
+    the numbers of (variant, task, policy) runs with a failed episode, and of those with an
+    episode not yet run (an interrupted sweep's; no JSON is written for them)."""
     from .report import write_report
 
     groups: dict[tuple[Variant, str, str], list[EpisodeKey]] = {}
     for k in keys:
         groups.setdefault((k.variant, k.task, k.policy), []).append(k)
-    failed = 0
+    failed = pending = 0
     for (variant, task, policy), ks in groups.items():
         d = sweep.task_dir(out, variant)
-        results = [load_episode(episode_path(out, sweep, k)) for k in ks]
+        paths = [episode_path(out, sweep, k) for k in ks]
+        if not all(p.is_file() for p in paths):
+            pending += 1
+            continue
+        results = [load_episode(p) for p in paths]
         errors = [r for r in results if isinstance(r, str)]
         if errors:
             failed += 1
@@ -411,13 +453,13 @@ def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | N
                 f"| {v.name} | {'on' if v.noise else 'off'} | {params} | {v.vertebrae} | [{v.name}/report.md]({v.name}/report.md) |"
             )
         (out / "report.md").write_text("\n".join(lines) + "\n")
-    return failed
+    return failed, pending
 
 
 def main(args) -> int:
     """``ultraspine bench --sweep FILE`` / ``ultraspine bench ... --ray``."""
     from . import _core
-    from .raycluster import RayConnectionError, RayUnavailableError
+    from .raycluster import RayConnectionError
 
     try:
         if args.sweep:
@@ -448,6 +490,7 @@ def main(args) -> int:
                 params=[params],
             ).validate()
             command = command_line(args)
+        check_out(args.out)
         summary = run_sweep(
             sweep,
             args.out,
@@ -457,9 +500,29 @@ def main(args) -> int:
             progress=args.progress,
             command=command,
         )
-    except (BenchError, FileNotFoundError, _core.PluginError, RayUnavailableError, RayConnectionError) as e:
+    except (ValueError, FileNotFoundError, ImportError, _core.PluginError, RayConnectionError) as e:
+        # As `ultraspine bench`: BenchError, PluginError and UnsupportedArchitecture are
+        # ValueErrors, RayUnavailableError an ImportError; every refusal before a run.
         print(f"ultraspine bench: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        # Before the episodes (resolving policies) or while writing the summaries: the stored
+        # episodes stay, and a resumed sweep (the same command) starts from them.
+        print(
+            f"ultraspine bench: interrupted; the finished episodes are kept in {args.out} "
+            "(the same command resumes from them)",
+            file=sys.stderr,
+        )
+        return 130
+    done = summary["ran"] + summary["skipped"]
+    if summary["interrupted"]:
+        print(
+            f"ultraspine bench: interrupted after {done} of {summary['episodes']} episodes; they are kept in "
+            f"{args.out}, with the results and report of every policy whose episodes all finished "
+            f"({summary['pending_policies']} unfinished; the same command resumes them)",
+            file=sys.stderr,
+        )
+        return 130
     print(
         f"{summary['episodes']} episodes ({summary['ran']} run, {summary['skipped']} already done) in "
         f"{summary['wall_time_s']:.1f} s; wrote {Path(args.out) / 'report.md'}"
