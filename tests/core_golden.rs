@@ -24,10 +24,10 @@ fn fnv1a(bits: impl Iterator<Item = u64>) -> u64 {
 
 fn run() -> u64 {
     let task = Task::new(TaskName::Bend3d, 3).unwrap();
-    let mut params = task.params.clone();
+    let mut params = task.params().clone();
     params.noise.enabled = true;
     params.noise.seed = 42;
-    let mut spine = Spine::with_state(params, &task.initial_state).unwrap();
+    let mut spine = Spine::with_state(params, task.initial_state()).unwrap();
     for k in 0..GOLDEN.0 {
         spine.control_step(task.reference_input(k)).unwrap();
     }

@@ -20,7 +20,7 @@ use ultraspine_core::{Spine, Task, TaskName};
 
 /// A state a few steps into the bend, reached with the feedforward input.
 fn state_after(task: &Task, steps: usize) -> Vec<f64> {
-    let mut spine = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
+    let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
     for k in 0..steps {
         spine.control_step(task.reference_input(k)).unwrap();
     }
@@ -112,10 +112,10 @@ fn benches(c: &mut Criterion) {
     // The linearisation alone (exact AD Jacobian of one control period), for the breakdown.
     let mut group = c.benchmark_group("linearisation");
     for (id, task) in [("2d", &t2), ("3d-n3", &t3)] {
-        let model = ultraspine_core::SpineModel::new(task.params.clone()).unwrap();
+        let model = ultraspine_core::SpineModel::new(task.params().clone()).unwrap();
         let x = state_after(task, 10);
         let u = task.reference_input(10).to_vec();
-        let n = task.params.control_substeps as usize;
+        let n = task.params().control_substeps as usize;
         group.bench_function(id, |b| b.iter(|| black_box(model.discrete_jacobian(&x, &u, n))));
     }
     group.finish();

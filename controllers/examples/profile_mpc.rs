@@ -17,7 +17,7 @@ fn main() {
         Task::new(TaskName::Bend3dPaper, 3).unwrap()
     };
     let step = 10;
-    let mut spine = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
+    let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
     for k in 0..step {
         spine.control_step(task.reference_input(k)).unwrap();
     }

@@ -18,11 +18,11 @@ fn run(task: &Task, nudge: bool, tight: bool) -> (f64, f64, f64, f64, f64, f64) 
         config.solver.tolerance = t.parse().unwrap();
     }
     let mut mpc = SmoothingMpc::new(task, config).unwrap();
-    let mut spine = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
-    let d = task.params.dof_per_body();
-    let b = 2 * d * (task.params.vertebrae - 1);
+    let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
+    let d = task.params().dof_per_body();
+    let b = 2 * d * (task.params().vertebrae - 1);
     let np = if d == 6 { 3 } else { 2 };
-    let nu = task.params.n_cables();
+    let nu = task.params().n_cables();
     let opts = SolverOptions {
         tolerance: 1e-12,
         max_iter: 400,
@@ -30,7 +30,7 @@ fn run(task: &Task, nudge: bool, tight: bool) -> (f64, f64, f64, f64, f64, f64) 
         ..SolverOptions::default()
     };
     let (mut sq, mut worst, mut iters, mut act, mut solve, mut setup) = (0.0, 0.0f64, 0.0, 0.0, 0.0, 0.0);
-    for step in 0..task.steps {
+    for step in 0..task.steps() {
         let obs = Observation {
             state: spine.state(),
             step,
@@ -59,11 +59,11 @@ fn run(task: &Task, nudge: bool, tight: bool) -> (f64, f64, f64, f64, f64, f64) 
             let x: Vec<f64> = spine.state().iter().map(|v| v.next_up()).collect();
             spine.set_state(&x).unwrap();
         }
-        let r = task.reference.state(step + 1);
+        let r = task.reference().state(step + 1);
         let x = spine.state();
         sq += (0..np).map(|i| (x[b + i] - r[b + i]).powi(2)).sum::<f64>();
     }
-    let n = task.steps as f64;
+    let n = task.steps() as f64;
     ((sq / n).sqrt(), worst, iters / n, act / n, solve / n, setup / n)
 }
 

@@ -19,8 +19,8 @@ impl Feedforward {
     /// For tasks shaped like `task`.
     pub fn new(task: &Task) -> Self {
         Self {
-            n_states: task.params.n_states(),
-            n_cables: task.params.n_cables(),
+            n_states: task.params().n_states(),
+            n_cables: task.params().n_cables(),
         }
     }
 }
@@ -55,8 +55,8 @@ impl ZeroChange {
     /// For tasks shaped like `task`.
     pub fn new(task: &Task) -> Self {
         Self {
-            n_states: task.params.n_states(),
-            n_cables: task.params.n_cables(),
+            n_states: task.params().n_states(),
+            n_cables: task.params().n_cables(),
         }
     }
 }
@@ -73,7 +73,7 @@ impl Policy for ZeroChange {
         check_task_shape(obs.task, self.n_states, self.n_cables)?;
         obs.validate()?;
         Ok(Action {
-            rest_lengths: obs.task.initial_rest_lengths.clone(),
+            rest_lengths: obs.task.initial_rest_lengths().to_vec(),
             diagnostics: Diagnostics::trivial(elapsed(t0)),
         })
     }

@@ -226,13 +226,13 @@ impl MpcCore {
                 message: format!("need finite u_min < u_max, got [{u_min}, {u_max}]"),
             });
         }
-        if task.params.variant == ultraspine_core::Variant::Physical && u_min <= 0.0 {
+        if task.params().variant == ultraspine_core::Variant::Physical && u_min <= 0.0 {
             return Err(ControlError::InvalidConfig {
                 field: "u_min".into(),
                 message: format!("the physical variant needs rest lengths > 0, got u_min = {u_min}"),
             });
         }
-        let model = SpineModel::new(task.params.clone())?;
+        let model = SpineModel::new(task.params().clone())?;
         let (u_lo, u_hi): (Vec<f64>, Vec<f64>) = match nominal_box {
             None => (vec![u_min; model.n_cables()], vec![u_max; model.n_cables()]),
             Some((d, e)) => {
@@ -242,7 +242,7 @@ impl MpcCore {
                         message: format!("need finite retraction + extension > 0, got ({d}, {e})"),
                     });
                 }
-                task.params
+                task.params()
                     .nominal_rest_lengths()
                     .iter()
                     .map(|&r0| ((r0 - d).max(u_min), (r0 + e).min(u_max)))
@@ -262,12 +262,12 @@ impl MpcCore {
         };
         Ok(Self {
             index: StateIndex::new(&model),
-            substeps: task.params.control_substeps as usize,
+            substeps: task.params().control_substeps as usize,
             layout,
             u_lo,
             u_hi,
-            u_prev: task.initial_rest_lengths.clone(),
-            initial_u: task.initial_rest_lengths.clone(),
+            u_prev: task.initial_rest_lengths().to_vec(),
+            initial_u: task.initial_rest_lengths().to_vec(),
             plan: Vec::new(),
             plan_used: 0,
             model,
@@ -280,7 +280,7 @@ impl MpcCore {
 
     /// Forget the episode: last input = the task's initial rest lengths, no plan.
     pub fn restart(&mut self, task: &Task) {
-        self.u_prev.clone_from(&task.initial_rest_lengths);
+        self.u_prev = task.initial_rest_lengths().to_vec();
         self.plan.clear();
         self.plan_used = 0;
     }

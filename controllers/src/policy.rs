@@ -23,7 +23,7 @@ pub struct Observation<'a> {
 impl Observation<'_> {
     /// Check the state's length against the task and that every entry is finite.
     pub fn validate(&self) -> Result<(), ControlError> {
-        let expected = self.task.params.n_states();
+        let expected = self.task.params().n_states();
         if self.state.len() != expected {
             return Err(ControlError::Dimension {
                 what: "state",
@@ -147,12 +147,12 @@ pub trait Policy: Send {
 
 /// Check that `task` has the model shape a policy was built for.
 pub(crate) fn check_task_shape(task: &Task, n_states: usize, n_cables: usize) -> Result<(), ControlError> {
-    if task.params.n_states() != n_states || task.params.n_cables() != n_cables {
+    if task.params().n_states() != n_states || task.params().n_cables() != n_cables {
         return Err(ControlError::TaskMismatch(format!(
             "policy built for {n_states} states / {n_cables} cables, task `{}` has {} / {}",
-            task.name.as_str(),
-            task.params.n_states(),
-            task.params.n_cables()
+            task.name().as_str(),
+            task.params().n_states(),
+            task.params().n_cables()
         )));
     }
     Ok(())

@@ -224,8 +224,8 @@ impl ReferenceMpc {
             });
         }
         let mut asm = Assembly::default();
-        let m = core.linearize(&task.initial_state);
-        assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
+        let m = core.linearize(task.initial_state());
+        assemble(&config, &core, &mut asm, &m, task.initial_state(), task, 0);
         let qp = QpSolver::new(&asm, &config.solver)?;
         let full = vec![0.0; core.layout.n_core() + core.layout.n];
         let legacy = match config.formulation {
@@ -331,7 +331,7 @@ fn assemble(
     // Cost: ‖x − r‖²_W = xᵀWx − 2 rᵀW x + const, i.e. P += 2W, q −= 2 W r in ½xᵀPx + qᵀx.
     for k in 1..=l.n {
         let w = s * if k < l.n { cfg.q } else { cfg.p };
-        let r = task.reference.state(t + k);
+        let r = task.reference().state(t + k);
         for i in 0..l.ns {
             let w = w * cfg.state_weights.as_ref().map_or(1.0, |v| v[i]);
             asm.p_entry(l.x(k, i), l.x(k, i), 2.0 * w);
@@ -404,7 +404,7 @@ fn assemble_condensed(
             mk.view_mut((0, j * nu), (ns, nu)).copy_from(&g[k - 1 - j]);
         }
         let w0 = s * if k < n { cfg.q } else { cfg.p };
-        let r = task.reference.state(t + k);
+        let r = task.reference().state(t + k);
         let wdiag = DVector::from_iterator(
             ns,
             (0..ns).map(|i| w0 * cfg.state_weights.as_ref().map_or(1.0, |v| v[i])),
@@ -494,7 +494,7 @@ impl ReferenceMpc {
     /// outside model for [`ReferenceMpc::act_with_model`] is meant to be taken there.
     pub fn linearization_input<'a>(&'a self, obs: &Observation<'a>) -> &'a [f64] {
         if obs.step == 0 {
-            &obs.task.initial_rest_lengths
+            obs.task.initial_rest_lengths()
         } else {
             &self.core.u_prev
         }

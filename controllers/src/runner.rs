@@ -156,7 +156,7 @@ pub fn run_episode_with(
     options: &RunOptions,
     after_step: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Episode, RunError> {
-    run_episode_on_plant(task, &task.params, policy, options, after_step)
+    run_episode_on_plant(task, task.params(), policy, options, after_step)
 }
 
 /// [`run_episode_with`] on a plant that is not the task's model: the spine is built from
@@ -172,11 +172,11 @@ pub fn run_episode_on_plant(
     options: &RunOptions,
     after_step: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Episode, RunError> {
-    let steps = options.steps.unwrap_or(task.steps);
+    let steps = options.steps.unwrap_or(task.steps());
     let plant_err = |step, source| RunError::Plant { step, source };
     for (what, expected, got) in [
-        ("plant state length", task.params.n_states(), plant.n_states()),
-        ("plant cable count", task.params.n_cables(), plant.n_cables()),
+        ("plant state length", task.params().n_states(), plant.n_states()),
+        ("plant cable count", task.params().n_cables(), plant.n_cables()),
     ] {
         if expected != got {
             return Err(plant_err(0, SpineError::Dimension { what, expected, got }));
@@ -187,7 +187,7 @@ pub fn run_episode_on_plant(
     if let Some(seed) = options.noise_seed {
         params.noise.seed = seed;
     }
-    let mut spine = Spine::with_state(params, &task.initial_state).map_err(|e| plant_err(0, e))?;
+    let mut spine = Spine::with_state(params, task.initial_state()).map_err(|e| plant_err(0, e))?;
     policy.reset(options.policy_seed);
     let mut states = Vec::with_capacity(steps + 1);
     let mut inputs = Vec::with_capacity(steps);
@@ -241,7 +241,7 @@ pub fn compute_metrics(
     diagnostics: &[Diagnostics],
     act_times_s: &[f64],
 ) -> Metrics {
-    let model = SpineModel::new(task.params.clone()).expect("a task's parameters are valid");
+    let model = SpineModel::new(task.params().clone()).expect("a task's parameters are valid");
     let ix = StateIndex::new(&model);
     let n = ix.n_bodies;
     let steps = states.len().saturating_sub(1);
@@ -254,7 +254,7 @@ pub fn compute_metrics(
     let lim = options.limits;
     let mut violations = 0;
     for (k, x) in states.iter().enumerate().skip(1) {
-        let r = task.reference.state(k);
+        let r = task.reference().state(k);
         for b in 0..n {
             let e = ix.positions(b).map(|i| (x[i] - r[i]).powi(2)).sum::<f64>().sqrt();
             let a = (x[ix.bend(b)] - r[ix.bend(b)]).abs();
@@ -286,7 +286,7 @@ pub fn compute_metrics(
     let count = act_times_s.len().max(1) as f64;
     let top = n - 1;
     Metrics {
-        task: task.name.as_str().to_string(),
+        task: task.name().as_str().to_string(),
         policy: policy.to_string(),
         noise: options.noise_seed.is_some(),
         seed: options.noise_seed,

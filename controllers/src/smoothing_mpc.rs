@@ -310,8 +310,8 @@ impl SmoothingMpc {
         let core = MpcCore::new(task, config.horizon, config.u_min, config.u_max, config.nominal_box)
             .map_err(|e| e.prefixed("smoothing-mpc"))?;
         let mut asm = Assembly::default();
-        let m = core.linearize(&task.initial_state);
-        assemble(&config, &core, &mut asm, &m, &task.initial_state, task, 0);
+        let m = core.linearize(task.initial_state());
+        assemble(&config, &core, &mut asm, &m, task.initial_state(), task, 0);
         let mut scaling = Scaling::default();
         scaling.apply(&config, &core, &mut asm, task, 0);
         let qp = QpSolver::new(&asm, &config.solver)?;
@@ -431,7 +431,7 @@ impl Scaling {
             for j in 0..l.nu {
                 self.o[l.u(k, j)] = core.u_prev[j];
             }
-            let r = task.reference.state(t + k + 1);
+            let r = task.reference().state(t + k + 1);
             for i in 0..l.ns {
                 self.o[l.x(k + 1, i)] = r[i];
             }
@@ -510,7 +510,7 @@ fn assemble(
     for k in 1..=l.n {
         let kp = i32::try_from(k).unwrap_or(i32::MAX);
         // Stages past the reference's end weigh nothing with `shrink_at_end`.
-        let live = if cfg.shrink_at_end && t + k >= task.reference.len() {
+        let live = if cfg.shrink_at_end && t + k >= task.reference().len() {
             0.0
         } else {
             1.0
@@ -519,7 +519,7 @@ fn assemble(
         let wp = norm(cfg.position_weight);
         let wa = norm(cfg.angle_weight);
         let wc = s * norm(cfg.state_change_weight);
-        let r = task.reference.state(t + k);
+        let r = task.reference().state(t + k);
         for b in 0..ix.n_bodies {
             for (i, is_pos) in tracked(b) {
                 let w = s * if is_pos { wp } else { wa };

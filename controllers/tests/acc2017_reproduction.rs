@@ -8,11 +8,11 @@ const POLICY: &str = "smoothing-mpc@acc2017";
 
 /// Per-vertebra RMS of e_x (m) and e_G (rad) over the 79 steps, refx(:, k) − traj(:, k + 1).
 fn rms_ex_eg(task: &Task, ep: &Episode) -> (Vec<f64>, Vec<f64>) {
-    let n = task.params.vertebrae;
+    let n = task.params().vertebrae;
     let steps = ep.inputs.len();
     let rms = |i: usize| {
         let s: f64 = (1..=steps)
-            .map(|k| (ep.states[k][i] - task.reference.state(k)[i]).powi(2))
+            .map(|k| (ep.states[k][i] - task.reference().state(k)[i]).powi(2))
             .sum();
         (s / steps as f64).sqrt()
     };

@@ -40,7 +40,7 @@ fn non_finite_state_is_a_typed_error() {
     let task = Task::new(TaskName::Bend2d, 1).unwrap();
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         for mut p in all_policies(&task) {
-            let mut x = task.initial_state.clone();
+            let mut x = task.initial_state().to_vec();
             x[4] = bad;
             let obs = Observation {
                 state: &x,
@@ -61,7 +61,7 @@ fn task_of_another_shape_is_refused() {
     let task3 = Task::new(TaskName::Bend3d, 1).unwrap();
     for mut p in all_policies(&task2) {
         let obs = Observation {
-            state: &task3.initial_state,
+            state: task3.initial_state(),
             step: 0,
             task: &task3,
         };

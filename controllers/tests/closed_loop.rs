@@ -76,15 +76,15 @@ fn smoothing_mpc_respects_the_input_step_limit_in_closed_loop() {
     };
     let ep = run_episode(&task, &mut mpc, &options).unwrap();
     assert_eq!(ep.metrics.solver_failures, 0);
-    let mut prev = task.initial_rest_lengths.clone();
+    let mut prev = task.initial_rest_lengths().to_vec();
     for u in &ep.inputs {
         let d = u.iter().zip(&prev).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         assert!(d <= cfg.input_step_limit + 1e-7, "{d}");
         prev.clone_from(u);
     }
     // It moves toward the displaced pose.
-    let first = (ep.states[1][0] - task.reference.state(1)[0]).abs();
-    let last = (ep.states[30][0] - task.reference.state(30)[0]).abs();
+    let first = (ep.states[1][0] - task.reference().state(1)[0]).abs();
+    let last = (ep.states[30][0] - task.reference().state(30)[0]).abs();
     assert!(last < first, "{first} -> {last}");
 }
 

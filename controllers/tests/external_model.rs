@@ -12,9 +12,9 @@ fn mpc(task: &Task) -> ReferenceMpc {
 /// The model `act` builds: the core's discrete Jacobian over one control period at
 /// (x_t, linearization_input).
 fn native_model(task: &Task, policy: &ReferenceMpc, obs: &Observation<'_>) -> AffineModel {
-    let model = SpineModel::new(task.params.clone()).unwrap();
+    let model = SpineModel::new(task.params().clone()).unwrap();
     let u = policy.linearization_input(obs).to_vec();
-    let lin = model.discrete_jacobian(obs.state, &u, task.params.control_substeps as usize);
+    let lin = model.discrete_jacobian(obs.state, &u, task.params().control_substeps as usize);
     AffineModel::from_linearization(lin, obs.state, &u).unwrap()
 }
 
@@ -25,8 +25,8 @@ fn same_closed_loop(name: TaskName, vertebrae: usize, steps: usize) {
     let (mut native, mut external) = (mpc(&task), mpc(&task));
     native.reset(0);
     external.reset(0);
-    let mut a = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
-    let mut b = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
+    let mut a = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
+    let mut b = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
     for step in 0..steps {
         let obs_a = Observation {
             state: a.state(),
@@ -64,7 +64,7 @@ fn same_closed_loop(name: TaskName, vertebrae: usize, steps: usize) {
 #[test]
 fn native_model_through_act_with_model_is_bit_identical_to_act_bend2d() {
     let task = Task::new(TaskName::Bend2d, 1).unwrap();
-    same_closed_loop(TaskName::Bend2d, 1, task.steps);
+    same_closed_loop(TaskName::Bend2d, 1, task.steps());
 }
 
 #[test]
@@ -77,14 +77,14 @@ fn linearization_input_at_step_zero_is_the_tasks_initial_input() {
     let task = Task::new(TaskName::Bend2d, 1).unwrap();
     let mut p = mpc(&task);
     let obs = Observation {
-        state: &task.initial_state,
+        state: task.initial_state(),
         step: 0,
         task: &task,
     };
-    assert_eq!(p.linearization_input(&obs), &task.initial_rest_lengths[..]);
+    assert_eq!(p.linearization_input(&obs), task.initial_rest_lengths());
     let u = p.act(&obs).unwrap().rest_lengths;
     // A new episode (step 0 again) linearises at the initial input, not at the last action.
-    assert_eq!(p.linearization_input(&obs), &task.initial_rest_lengths[..]);
+    assert_eq!(p.linearization_input(&obs), task.initial_rest_lengths());
     let obs1 = Observation { step: 1, ..obs };
     assert_eq!(p.linearization_input(&obs1), &u[..]);
 }
@@ -94,7 +94,7 @@ fn the_given_model_is_the_one_used() {
     let task = Task::new(TaskName::Bend2d, 1).unwrap();
     let mut p = mpc(&task);
     let obs = Observation {
-        state: &task.initial_state,
+        state: task.initial_state(),
         step: 0,
         task: &task,
     };
@@ -109,7 +109,7 @@ fn the_given_model_is_the_one_used() {
     for i in 0..6 {
         let mut v = weak.c[i];
         for j in 0..6 {
-            v += weak.a[(i, j)] * task.initial_state[j];
+            v += weak.a[(i, j)] * task.initial_state()[j];
         }
         for j in 0..4 {
             v += weak.b[(i, j)] * u_plan[0][j];
@@ -150,7 +150,7 @@ fn malformed_models_are_typed_errors_and_leave_the_policy_unchanged() {
     let mut p = mpc(&task);
     let mut fresh = mpc(&task);
     let obs = Observation {
-        state: &task.initial_state,
+        state: task.initial_state(),
         step: 0,
         task: &task,
     };
@@ -158,7 +158,7 @@ fn malformed_models_are_typed_errors_and_leave_the_policy_unchanged() {
     // Take one step first, so "unchanged" covers the remembered input and plan.
     let u0 = p.act_with_model(&obs, &good).unwrap().rest_lengths;
     assert_eq!(u0, fresh.act(&obs).unwrap().rest_lengths);
-    let mut spine = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
+    let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
     spine.control_step(&u0).unwrap();
     let x1 = spine.state().to_vec();
     let obs1 = Observation {

@@ -9,15 +9,15 @@ use ultraspine_core::{SpineModel, Task, TaskName};
 
 /// Top-vertebra position error after every control step, m.
 fn top_errors(task: &Task, states: &[Vec<f64>]) -> Vec<f64> {
-    let d = task.params.dof_per_body();
-    let b = 2 * d * (task.params.vertebrae - 1);
+    let d = task.params().dof_per_body();
+    let b = 2 * d * (task.params().vertebrae - 1);
     let np = if d == 6 { 3 } else { 2 };
     states
         .iter()
         .enumerate()
         .skip(1)
         .map(|(k, x)| {
-            let r = task.reference.state(k);
+            let r = task.reference().state(k);
             (0..np).map(|i| (x[b + i] - r[b + i]).powi(2)).sum::<f64>().sqrt()
         })
         .collect()
@@ -60,7 +60,7 @@ fn smoothing_mpc_3d_start_up_lag_is_set_by_the_input_step_limit() {
     let mut mpc = SmoothingMpc::new(&task, cfg).unwrap();
     let ep = run_episode(&task, &mut mpc, &RunOptions::default()).unwrap();
     let e = top_errors(&task, &ep.states);
-    let mut prev = task.initial_rest_lengths.clone();
+    let mut prev = task.initial_rest_lengths().to_vec();
     for (k, u) in ep.inputs.iter().take(5).enumerate() {
         let du = u.iter().zip(&prev).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         assert!(
@@ -70,7 +70,7 @@ fn smoothing_mpc_3d_start_up_lag_is_set_by_the_input_step_limit() {
         prev.clone_from(u);
     }
     let early: f64 = e[..5].iter().map(|v| v * v).sum();
-    let budget = task.steps as f64 * 0.0005f64.powi(2);
+    let budget = task.steps() as f64 * 0.0005f64.powi(2);
     assert!(early > budget, "first five steps {early} vs budget {budget}");
     // The first step's error is nearly the reference's own displacement (≈ 1.5 mm).
     assert!(e[0] > 1e-3, "{e:?}");
@@ -89,16 +89,16 @@ fn bend2d_paper_reference_is_not_physically_trackable() {
     // Over the 3.99 ms episode that deficit alone is a radial deviation of ½·150·t² ≈ 1.2 mm,
     // far above 0.01 cm: no controller, whatever its linearisation, reaches the target.
     let task = Task::new(TaskName::Bend2dPaper, 1).unwrap();
-    let model = SpineModel::new(task.params.clone()).unwrap();
+    let model = SpineModel::new(task.params().clone()).unwrap();
     let dt = task.control_period();
     let (lo, hi, n) = (5e-3, 0.3, 30usize);
     let level = |i: usize| lo + (hi - lo) * i as f64 / (n - 1) as f64;
     let mut out = vec![0.0; 6];
     for k in [1usize, 200, 398] {
         let (xp, x, xn) = (
-            task.reference.state(k - 1),
-            task.reference.state(k),
-            task.reference.state(k + 1),
+            task.reference().state(k - 1),
+            task.reference().state(k),
+            task.reference().state(k + 1),
         );
         let a_ref: Vec<f64> = (0..3).map(|i| (xn[i] - 2.0 * x[i] + xp[i]) / (dt * dt)).collect();
         assert!(a_ref[1] < -230.0, "{a_ref:?}");
@@ -119,7 +119,7 @@ fn bend2d_paper_reference_is_not_physically_trackable() {
         }
         assert!(best > 150.0, "sample {k}: an input comes within {best} m/s²");
     }
-    let t = dt * task.steps as f64;
+    let t = dt * task.steps() as f64;
     assert!(0.5 * 150.0 * t * t > 1e-4);
     // The MPC itself runs without solver failures or constraint violations.
     let mut mpc = ReferenceMpc::new(&task, ReferenceMpcConfig::default()).unwrap();

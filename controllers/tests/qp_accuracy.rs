@@ -10,8 +10,8 @@ use ultraspine_core::{Spine, Task, TaskName};
 /// state entry up by one ulp after every control period.
 fn closed_loop(task: &Task, steps: usize, nudge: bool, tight: Option<&SolverOptions>) -> (f64, f64) {
     let mut mpc = SmoothingMpc::new(task, SmoothingMpcConfig::default()).unwrap();
-    let mut spine = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
-    let b = 2 * task.params.dof_per_body() * (task.params.vertebrae - 1);
+    let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
+    let b = 2 * task.params().dof_per_body() * (task.params().vertebrae - 1);
     let (mut sq, mut worst) = (0.0, 0.0f64);
     for step in 0..steps {
         let obs = Observation {
@@ -37,7 +37,7 @@ fn closed_loop(task: &Task, steps: usize, nudge: bool, tight: Option<&SolverOpti
             let x: Vec<f64> = spine.state().iter().map(|v| v.next_up()).collect();
             spine.set_state(&x).unwrap();
         }
-        let r = task.reference.state(step + 1);
+        let r = task.reference().state(step + 1);
         let x = spine.state();
         sq += (0..3).map(|i| (x[b + i] - r[b + i]).powi(2)).sum::<f64>();
     }
@@ -56,7 +56,7 @@ fn smoothing_mpc_applies_the_optimum_of_its_qp() {
     };
     // Measured: 1.2e-4 m at worst, ~2e-6 m on most steps (5.1e-5 m with the slack price 1e3);
     // 3.6e-3 m before the QP was solved in scaled variables. The 1e-6 m is not reached.
-    let (_, worst) = closed_loop(&task, task.steps, false, Some(&tight));
+    let (_, worst) = closed_loop(&task, task.steps(), false, Some(&tight));
     assert!(worst < 3e-4, "max |u_applied - u_tight| = {worst:e} m");
 }
 
@@ -64,8 +64,8 @@ fn smoothing_mpc_applies_the_optimum_of_its_qp() {
 #[ignore = "heavy: two 79-step closed loops of the 3D n = 3 QP; run in release"]
 fn smoothing_mpc_closed_loop_is_insensitive_to_one_ulp_state_perturbations() {
     let task = Task::new(TaskName::Bend3dPaper, 3).unwrap();
-    let (plain, _) = closed_loop(&task, task.steps, false, None);
-    let (nudged, _) = closed_loop(&task, task.steps, true, None);
+    let (plain, _) = closed_loop(&task, task.steps(), false, None);
+    let (nudged, _) = closed_loop(&task, task.steps(), true, None);
     // Measured: 1.8e-9 m (2.2e-3 m before: 0.37 cm → 0.59 cm).
     assert!(
         (plain - nudged).abs() < 1e-6,

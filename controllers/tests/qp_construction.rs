@@ -16,21 +16,21 @@ fn reference_mpc_holds_an_equilibrium_with_the_reference_input() {
         let task = static_task(name, n);
         let mut mpc = ReferenceMpc::new(&task, ReferenceMpcConfig::default()).unwrap();
         let obs = Observation {
-            state: &task.initial_state,
+            state: task.initial_state(),
             step: 0,
             task: &task,
         };
         let a = mpc.act(&obs).unwrap();
         assert_eq!(a.diagnostics.status, SolveStatus::Solved, "{name:?}");
         assert!(
-            max_diff(&a.rest_lengths, &task.initial_rest_lengths) < 1e-6,
+            max_diff(&a.rest_lengths, task.initial_rest_lengths()) < 1e-6,
             "{name:?}: {:?}",
             a.rest_lengths
         );
         let (_, states) = mpc.last_plan();
         for s in &states {
             // The statics residual leaves a tiny drift; positions stay put to 1e-7 m.
-            assert!(max_diff(s, &task.initial_state) < 1e-5, "{name:?}");
+            assert!(max_diff(s, task.initial_state()) < 1e-5, "{name:?}");
         }
     }
 }
@@ -51,12 +51,12 @@ fn reference_mpc_without_state_weight_clips_the_reference_input_to_the_box() {
         };
         let mut mpc = ReferenceMpc::new(&task, config).unwrap();
         let obs = Observation {
-            state: &task.initial_state,
+            state: task.initial_state(),
             step: 0,
             task: &task,
         };
         let a = mpc.act(&obs).unwrap();
-        let expected: Vec<f64> = task.initial_rest_lengths.iter().map(|u| u.clamp(5e-3, 0.1)).collect();
+        let expected: Vec<f64> = task.initial_rest_lengths().iter().map(|u| u.clamp(5e-3, 0.1)).collect();
         assert!(expected.contains(&0.1), "the box must bind somewhere");
         assert!(
             max_diff(&a.rest_lengths, &expected) < 1e-7,
@@ -85,7 +85,7 @@ fn condensed_and_sparse_reference_mpc_agree() {
             .unwrap()
         };
         let (mut sparse, mut dense) = (mk(false), mk(true));
-        let mut spine = ultraspine_core::Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
+        let mut spine = ultraspine_core::Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
         for step in 0..steps {
             let obs = Observation {
                 state: spine.state(),
@@ -117,12 +117,12 @@ fn condensed_and_sparse_reference_mpc_agree() {
 #[test]
 fn predicted_first_state_is_the_exact_linearisation() {
     let task = displaced_task(TaskName::Bend2d, 1, 0.005);
-    let model = SpineModel::new(task.params.clone()).unwrap();
-    let mut x0 = task.initial_state.clone();
+    let model = SpineModel::new(task.params().clone()).unwrap();
+    let mut x0 = task.initial_state().to_vec();
     x0[3] = 0.01; // some velocity
-    let substeps = task.params.control_substeps as usize;
-    let lin = model.discrete_jacobian(&x0, &task.initial_rest_lengths, substeps);
-    let c = lin.offset(&x0, &task.initial_rest_lengths);
+    let substeps = task.params().control_substeps as usize;
+    let lin = model.discrete_jacobian(&x0, task.initial_rest_lengths(), substeps);
+    let c = lin.offset(&x0, task.initial_rest_lengths());
     let predict = |u: &[f64], x: &[f64]| -> Vec<f64> {
         (0..x.len())
             .map(|i| {
@@ -168,7 +168,7 @@ fn smoothing_mpc_holds_an_equilibrium_without_moving_the_inputs() {
         };
         let mut mpc = SmoothingMpc::new(&task, cfg).unwrap();
         let obs = Observation {
-            state: &task.initial_state,
+            state: task.initial_state(),
             step: 0,
             task: &task,
         };
@@ -176,7 +176,7 @@ fn smoothing_mpc_holds_an_equilibrium_without_moving_the_inputs() {
         assert!(a.diagnostics.status.is_usable(), "{name:?}: {:?}", a.diagnostics.status);
         // The co-contraction (pretension) direction of the inputs does not move the pose and is
         // pinned only by the tiny regulariser: allow it within the input step limit.
-        let du = max_diff(&a.rest_lengths, &task.initial_rest_lengths);
+        let du = max_diff(&a.rest_lengths, task.initial_rest_lengths());
         assert!(
             du <= SmoothingMpcConfig::default().input_step_limit + 1e-9,
             "{name:?}: {du}"
@@ -185,9 +185,9 @@ fn smoothing_mpc_holds_an_equilibrium_without_moving_the_inputs() {
         // the terminal pose is pinned, the intermediate stages hardly.
         let (_, states) = mpc.last_plan();
         let last = states.last().unwrap();
-        let dof = task.params.dof_per_body();
+        let dof = task.params().dof_per_body();
         let pose = |x: &[f64]| x[..dof].to_vec();
-        let dx = max_diff(&pose(last), &pose(&task.initial_state));
+        let dx = max_diff(&pose(last), &pose(task.initial_state()));
         assert!(dx < tol, "{name:?} {taut:?}: {dx}");
     }
 }
@@ -198,7 +198,7 @@ fn smoothing_mpc_plan_respects_the_input_smoothing_limits() {
     let cfg = SmoothingMpcConfig::default();
     let mut mpc = SmoothingMpc::new(&task, cfg).unwrap();
     let obs = Observation {
-        state: &task.initial_state,
+        state: task.initial_state(),
         step: 0,
         task: &task,
     };
@@ -206,7 +206,7 @@ fn smoothing_mpc_plan_respects_the_input_smoothing_limits() {
     assert!(a.diagnostics.status.is_usable());
     let (inputs, _) = mpc.last_plan();
     let tol = 1e-7;
-    let step = max_diff(&inputs[0], &task.initial_rest_lengths);
+    let step = max_diff(&inputs[0], task.initial_rest_lengths());
     assert!(step <= cfg.input_step_limit + tol, "{step}");
     assert!(step > 1e-3, "a 1 cm displacement should move the inputs: {step}");
     for (k, u) in inputs.iter().enumerate().skip(1) {
@@ -234,8 +234,8 @@ fn smoothing_mpc_shrinks_its_horizon_at_the_end_and_floors_the_weights() {
     // 2D: variables [u_0 (4), x_1 (6), u_1, x_2, ...]; x of stage k starts at (k − 1)·10 + 4.
     let task = ultraspine_core::Task::new(TaskName::Bend2dPaper, 1).unwrap();
     let xk = |k: usize| (k - 1) * 10 + 4;
-    let t = task.reference.len() - 3; // stages 1, 2 inside the reference, 3.. past its end
-    let obs_state = task.reference.state(t).to_vec();
+    let t = task.reference().len() - 3; // stages 1, 2 inside the reference, 3.. past its end
+    let obs_state = task.reference().state(t).to_vec();
     let obs = Observation {
         state: &obs_state,
         step: t,
@@ -271,7 +271,7 @@ fn smoothing_mpc_second_sqp_pass_keeps_an_equilibrium() {
     // may differ along the pose-neutral co-contraction direction, within the step limit).
     let task = static_task(TaskName::Bend2d, 1);
     let obs = Observation {
-        state: &task.initial_state,
+        state: task.initial_state(),
         step: 0,
         task: &task,
     };
@@ -284,10 +284,10 @@ fn smoothing_mpc_second_sqp_pass_keeps_an_equilibrium() {
         let mut mpc = SmoothingMpc::new(&task, cfg).unwrap();
         let a = mpc.act(&obs).unwrap();
         assert!(a.diagnostics.status.is_usable());
-        assert!(max_diff(&a.rest_lengths, &task.initial_rest_lengths) <= cfg.input_step_limit + 1e-9);
+        assert!(max_diff(&a.rest_lengths, task.initial_rest_lengths()) <= cfg.input_step_limit + 1e-9);
         let (_, states) = mpc.last_plan();
-        let dof = task.params.dof_per_body();
-        let dx = max_diff(&states.last().unwrap()[..dof], &task.initial_state[..dof]);
+        let dof = task.params().dof_per_body();
+        let dx = max_diff(&states.last().unwrap()[..dof], &task.initial_state()[..dof]);
         assert!(dx < 1e-4, "{sqp_iterations} passes: {dx}");
     }
 }

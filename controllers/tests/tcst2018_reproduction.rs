@@ -33,7 +33,7 @@ fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
 fn the_original_inverse_statics_reproduces_the_published_reference_inputs() {
     let task = Task::new(TaskName::Bend2dLegacy, 1).unwrap();
     let (h, rows) = read_csv("2d_reference_trajectory_and_uref.csv");
-    let ur = tcst2018_reference_inputs(&task.reference.states);
+    let ur = tcst2018_reference_inputs(&task.reference().states);
     let mut worst = 0.0_f64;
     for j in 0..4 {
         let published = column(&h, &rows, &format!("u{}_pinv_a4c4169", j + 1));

@@ -10,7 +10,7 @@ use ultraspine_controllers::{
 use ultraspine_core::{Spine, Task, TaskName};
 
 fn check<P: Policy>(task: &Task, mut policy: P, steps: usize, fresh: impl Fn(&P) -> (Vec<f64>, Vec<f64>)) {
-    let mut spine = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
+    let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
     for step in 0..steps {
         let obs = Observation {
             state: spine.state(),
@@ -69,8 +69,8 @@ fn smoothing_mpc_updated_solver_matches_a_fresh_one() {
             let (_, x) = p.problem().solve_fresh(&SolverOptions::default()).unwrap();
             // Compare inputs and states: the epigraph and slack variables are not unique
             // where their cost is ~0.
-            let nu = task.params.n_cables();
-            let ns = task.params.n_states();
+            let nu = task.params().n_cables();
+            let ns = task.params().n_states();
             let core = config.horizon * (nu + ns);
             (p.last_solution()[..core].to_vec(), x[..core].to_vec())
         });
@@ -84,7 +84,7 @@ fn smoothing_mpc_default_updated_solver_reaches_the_fresh_optimum() {
     // optimal values instead.
     let task = Task::new(TaskName::Bend3dPaper, 1).unwrap();
     let mut mpc = SmoothingMpc::new(&task, SmoothingMpcConfig::default()).unwrap();
-    let mut spine = Spine::with_state(task.params.clone(), &task.initial_state).unwrap();
+    let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();
     for step in 0..3 {
         let obs = Observation {
             state: spine.state(),

@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     );
     for name in TaskName::ALL {
         let task = Task::new(name, 3)?;
-        let mut spine = Spine::with_state(task.params.clone(), &task.initial_state)?;
+        let mut spine = Spine::with_state(task.params().clone(), task.initial_state())?;
         let ns = spine.model().n_states();
         let nu = spine.model().n_cables();
         let dof = spine.model().dof();
@@ -35,10 +35,10 @@ fn main() -> Result<(), Box<dyn Error>> {
             &[0, 1, 2]
         };
         let (mut sq, mut last) = (0.0, 0.0);
-        for k in 0..task.steps {
+        for k in 0..task.steps() {
             let u = task.reference_input(k).to_vec();
             spine.control_step(&u)?;
-            let reference = task.reference.state(k + 1);
+            let reference = task.reference().state(k + 1);
             let mut row = vec![spine.time()];
             row.extend_from_slice(spine.state());
             row.extend_from_slice(reference);
@@ -52,11 +52,11 @@ fn main() -> Result<(), Box<dyn Error>> {
             last = e2.sqrt();
         }
         w.flush()?;
-        let rms = (sq / task.steps as f64).sqrt();
+        let rms = (sq / task.steps() as f64).sqrt();
         println!(
             "{:<14} {:>6} {:>10.1e} {:>22.3e} {:>22.3e}",
             name.as_str(),
-            task.steps,
+            task.steps(),
             task.control_period(),
             rms,
             last

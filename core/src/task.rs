@@ -96,27 +96,31 @@ impl FromStr for TaskName {
     }
 }
 
-/// A fully specified bending task.
+/// A fully specified bending task. Its fields are derived from one another (the reference
+/// inputs are the inverse statics of the reference on the plant's parameters, the control
+/// period is the reference's sample spacing, the start is the reference's first sample), so
+/// they are read through accessors and changed only through the methods below, which keep
+/// them consistent.
 #[derive(Clone, Debug)]
 pub struct Task {
     /// Its name.
-    pub name: TaskName,
+    pub(crate) name: TaskName,
     /// The plant's parameters (control period = `control_substeps · internal_step`).
-    pub params: SpineParams,
+    pub(crate) params: SpineParams,
     /// The reference, one sample per control step (and beyond, for look-ahead).
-    pub reference: Reference,
+    pub(crate) reference: Reference,
     /// The inverse-statics rest lengths at every reference sample (the reference input).
-    pub reference_inputs: Vec<Vec<f64>>,
+    pub(crate) reference_inputs: Vec<Vec<f64>>,
     /// Number of control steps of an episode.
-    pub steps: usize,
+    pub(crate) steps: usize,
     /// Initial state: the first reference sample (the paper's 2D run starts with the
     /// reference velocities, as the original did; the 3D paper tasks start at rest, as the
     /// original 3D runs did).
-    pub initial_state: Vec<f64>,
+    pub(crate) initial_state: Vec<f64>,
     /// Rest lengths before the first action (held by `zero-change`): the reference input at
     /// the start for physical tasks; the nominal rest lengths r0 for `bend3d-legacy` (the
     /// original's u = 0 retraction).
-    pub initial_rest_lengths: Vec<f64>,
+    pub(crate) initial_rest_lengths: Vec<f64>,
 }
 
 impl Task {
@@ -213,6 +217,80 @@ impl Task {
             initial_state,
             initial_rest_lengths,
         })
+    }
+
+    /// Its name.
+    pub fn name(&self) -> TaskName {
+        self.name
+    }
+
+    /// The plant's parameters (control period = `control_substeps · internal_step`).
+    pub fn params(&self) -> &SpineParams {
+        &self.params
+    }
+
+    /// The reference, one sample per control step (and beyond, for look-ahead).
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// The inverse-statics rest lengths at every reference sample (the reference input).
+    pub fn reference_inputs(&self) -> &[Vec<f64>] {
+        &self.reference_inputs
+    }
+
+    /// Number of control steps of an episode.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Initial state (see the field's documentation for the paper tasks).
+    pub fn initial_state(&self) -> &[f64] {
+        &self.initial_state
+    }
+
+    /// Rest lengths before the first action (held by `zero-change`).
+    pub fn initial_rest_lengths(&self) -> &[f64] {
+        &self.initial_rest_lengths
+    }
+
+    /// The task with the plant's §8 noise switched on or off. Nothing else derives from the
+    /// switch (the reference inputs are the noise-free model's inverse statics), so only
+    /// `params.noise.enabled` changes.
+    pub fn with_noise(mut self, enabled: bool) -> Self {
+        self.params.noise.enabled = enabled;
+        self
+    }
+
+    /// The task started at `state` with `rest_lengths` (a set-point or recovery experiment)
+    /// instead of the reference's first sample. Both are checked as the plant checks them
+    /// (lengths, finite values, rest lengths the model accepts, no Euler singularity).
+    pub fn with_start(mut self, state: Vec<f64>, rest_lengths: Vec<f64>) -> Result<Self, SpineError> {
+        let model = SpineModel::new(self.params.clone())?;
+        model.check_state(&state)?;
+        model.check_input(&rest_lengths)?;
+        self.initial_state = state;
+        self.initial_rest_lengths = rest_lengths;
+        Ok(self)
+    }
+
+    /// The task whose reference holds `state` at every sample, with `input` as its
+    /// reference input (a regulation task: the same number of samples and steps). Checked as
+    /// [`Task::with_start`] checks its arguments; `input` should hold `state` in equilibrium
+    /// for the task to be a fair one, which is the caller's to ensure.
+    pub fn with_constant_reference(mut self, state: &[f64], input: &[f64]) -> Result<Self, SpineError> {
+        let model = SpineModel::new(self.params.clone())?;
+        model.check_state(state)?;
+        model.check_input(input)?;
+        for s in &mut self.reference.states {
+            s.clear();
+            s.extend_from_slice(state);
+        }
+        for u in &mut self.reference_inputs {
+            u.clear();
+            u.extend_from_slice(input);
+        }
+        Ok(self)
     }
 
     /// Control period, s.

@@ -288,7 +288,7 @@ fn tasks_start_in_equilibrium_with_their_reference_input() {
     for name in TaskName::ALL {
         let task = Task::new(name, 3).unwrap();
         assert!(
-            (task.control_period() - task.reference.dt).abs() < 1e-15,
+            (task.control_period() - task.reference().dt).abs() < 1e-15,
             "{name}: control period"
         );
         if matches!(
@@ -298,13 +298,13 @@ fn tasks_start_in_equilibrium_with_their_reference_input() {
             // These start with the paper's reference velocities or the legacy law.
             continue;
         }
-        let model = SpineModel::new(task.params.clone()).unwrap();
+        let model = SpineModel::new(task.params().clone()).unwrap();
         let mut xd = vec![0.0; model.n_states()];
-        model.derivative(&task.initial_state, &task.initial_rest_lengths, &mut xd);
+        model.derivative(task.initial_state(), task.initial_rest_lengths(), &mut xd);
         assert!(xd.iter().all(|a| a.abs() < 1e-9), "{name}: {xd:?}");
-        assert_eq!(task.reference_inputs.len(), task.reference.len());
+        assert_eq!(task.reference_inputs().len(), task.reference().len());
         assert!(
-            (task.control_period() - task.reference.dt).abs() < 1e-15,
+            (task.control_period() - task.reference().dt).abs() < 1e-15,
             "{name}: control period"
         );
     }
@@ -314,25 +314,25 @@ fn tasks_start_in_equilibrium_with_their_reference_input() {
 fn tasks_on_other_parameters_are_in_equilibrium_with_their_own_reference_input() {
     let base = Task::new(TaskName::Bend3d, 3).unwrap();
     let params = SpineParams {
-        stiffness: 2.0 * base.params.stiffness,
-        node_mass: 1.5 * base.params.node_mass,
-        ..base.params.clone()
+        stiffness: 2.0 * base.params().stiffness,
+        node_mass: 1.5 * base.params().node_mass,
+        ..base.params().clone()
     };
     let task = Task::with_params(TaskName::Bend3d, params).unwrap();
-    assert_eq!(task.reference.states, base.reference.states);
-    assert_ne!(task.reference_inputs, base.reference_inputs);
-    let model = SpineModel::new(task.params.clone()).unwrap();
+    assert_eq!(task.reference().states, base.reference().states);
+    assert_ne!(task.reference_inputs(), base.reference_inputs());
+    let model = SpineModel::new(task.params().clone()).unwrap();
     let mut xd = vec![0.0; model.n_states()];
-    model.derivative(&task.initial_state, &task.initial_rest_lengths, &mut xd);
+    model.derivative(task.initial_state(), task.initial_rest_lengths(), &mut xd);
     assert!(xd.iter().all(|a| a.abs() < 1e-9), "{xd:?}");
 
-    let e = Task::with_params(TaskName::Bend2d, base.params.clone()).unwrap_err();
+    let e = Task::with_params(TaskName::Bend2d, base.params().clone()).unwrap_err();
     assert!(e.to_string().contains("model"), "{e}");
     let e = Task::with_params(
         TaskName::Bend3d,
         SpineParams {
             internal_step: 3e-4,
-            ..base.params.clone()
+            ..base.params().clone()
         },
     )
     .unwrap_err();
@@ -341,9 +341,46 @@ fn tasks_on_other_parameters_are_in_equilibrium_with_their_own_reference_input()
         TaskName::Bend3d,
         SpineParams {
             stiffness: -1.0,
-            ..base.params.clone()
+            ..base.params().clone()
         },
     )
     .unwrap_err();
     assert!(e.to_string().contains("stiffness"), "{e}");
+}
+
+#[test]
+fn a_task_changes_only_through_methods_that_check_what_they_are_given() {
+    let task = Task::new(TaskName::Bend2d, 1).unwrap();
+    let (n, m) = (task.params().n_states(), task.params().n_cables());
+    // The noise switch: only the plant's flag changes, not what derives from the model.
+    let noisy = task.clone().with_noise(true);
+    assert!(noisy.params().noise.enabled && !task.params().noise.enabled);
+    assert_eq!(noisy.reference_inputs(), task.reference_inputs());
+    assert_eq!(noisy.initial_state(), task.initial_state());
+    assert!(!noisy.with_noise(false).params().noise.enabled);
+
+    // Another start: checked as the plant checks a state and an input.
+    let x = task.initial_state().to_vec();
+    let u = task.initial_rest_lengths().to_vec();
+    let moved = task.clone().with_start(x.clone(), u.clone()).unwrap();
+    assert_eq!(moved.initial_state(), x.as_slice());
+    let err = task.clone().with_start(x[..n - 1].to_vec(), u.clone()).unwrap_err();
+    assert!(matches!(err, SpineError::Dimension { .. }), "{err}");
+    let mut nan = x.clone();
+    nan[1] = f64::NAN;
+    let err = task.clone().with_start(nan, u.clone()).unwrap_err();
+    assert!(matches!(err, SpineError::NonFiniteState { .. }), "{err}");
+    let mut negative = u.clone();
+    negative[m - 1] = -0.1;
+    let err = task.clone().with_start(x.clone(), negative.clone()).unwrap_err();
+    assert!(matches!(err, SpineError::NonPositiveRestLength { .. }), "{err}");
+
+    // A constant reference: every sample and every reference input, the length unchanged.
+    let held = task.clone().with_constant_reference(&x, &u).unwrap();
+    assert_eq!(held.reference().len(), task.reference().len());
+    assert_eq!(held.steps(), task.steps());
+    assert!(held.reference().states.iter().all(|s| s == &x));
+    assert!(held.reference_inputs().iter().all(|r| r == &u));
+    let err = task.clone().with_constant_reference(&x, &negative).unwrap_err();
+    assert!(matches!(err, SpineError::NonPositiveRestLength { .. }), "{err}");
 }

@@ -233,11 +233,11 @@ fn resolve(
         value_error("a Python or MlpPolicy policy needs `observer`: a BendTask giving its observation and action units")
     })?;
     let base = observer.inner.setup();
-    if base.config.task != task.name.as_str() {
+    if base.config.task != task.name().as_str() {
         return Err(value_error(format!(
             "the observer is a `{}` task, the episode runs `{}`",
             base.config.task,
-            task.name.as_str()
+            task.name().as_str()
         )));
     }
     let setup = Arc::new(Setup::for_task(base.config.clone(), task.clone()));
@@ -250,7 +250,7 @@ fn resolve(
                     m.name,
                     m.inner.observation_dim(),
                     m.inner.action_dim(),
-                    task.name.as_str(),
+                    task.name().as_str(),
                     setup.obs_dim,
                     setup.n_cables
                 )));
@@ -341,14 +341,14 @@ pub fn run_episode<'py>(
     let task = shared_task_with(task_name, vertebrae, &model_over).map_err(to_py)?;
     // The plant is the task's model unless its parameters differ from the model's.
     let plant: SpineParams = if plant_over == model_over {
-        task.params.clone()
+        task.params().clone()
     } else {
         params_with(task_name, vertebrae, &plant_over).map_err(to_py)?
     };
     if let Some(s) = steps
-        && (s == 0 || s > task.steps)
+        && (s == 0 || s > task.steps())
     {
-        return Err(value_error(format!("steps must be in 1..={}, got {s}", task.steps)));
+        return Err(value_error(format!("steps must be in 1..={}, got {s}", task.steps())));
     }
     let mut any = resolve(policy, &task, observer, name)?;
     let options = RunOptions {
@@ -358,7 +358,7 @@ pub fn run_episode<'py>(
         ..Default::default()
     };
     let every = progress_every.max(1);
-    let total = steps.unwrap_or(task.steps);
+    let total = steps.unwrap_or(task.steps());
     let mut hook_error: Option<PyErr> = None;
     let (result, mut any) = py.detach(|| {
         let mut after_step = |done: usize| {
@@ -393,7 +393,7 @@ pub fn run_episode<'py>(
     d.set_item("metrics_json", metrics)?;
     d.set_item("states", rows(py, &episode.states)?)?;
     d.set_item("inputs", rows(py, &episode.inputs)?)?;
-    d.set_item("references", rows(py, &task.reference.states[..=t])?)?;
+    d.set_item("references", rows(py, &task.reference().states[..=t])?)?;
     let ref_inputs: Vec<Vec<f64>> = (0..t).map(|k| task.reference_input(k).to_vec()).collect();
     d.set_item("reference_inputs", rows(py, &ref_inputs)?)?;
     d.set_item("act_times_s", episode.act_times_s.clone().into_pyarray(py))?;
@@ -458,7 +458,7 @@ pub fn metrics_of_trajectory(
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<String> {
     let task = bench_task(task, vertebrae, params)?;
-    let (n, m) = (task.params.n_states(), task.params.n_cables());
+    let (n, m) = (task.params().n_states(), task.params().n_cables());
     let s = states.as_array();
     let u = inputs.as_array();
     let t = u.shape()[0];
@@ -471,10 +471,10 @@ pub fn metrics_of_trajectory(
             act_times_s.len()?
         )));
     }
-    if t == 0 || t > task.steps {
+    if t == 0 || t > task.steps() {
         return Err(value_error(format!(
             "the trajectory must have 1..={} steps, got {t}",
-            task.steps
+            task.steps()
         )));
     }
     let states: Vec<Vec<f64>> = s.rows().into_iter().map(|r| r.to_vec()).collect();

@@ -166,7 +166,7 @@ pub fn params_with(
     vertebrae: usize,
     overrides: &[(Parameter, f64)],
 ) -> Result<SpineParams, SpineError> {
-    let mut p = shared_task(name, vertebrae)?.params.clone();
+    let mut p = shared_task(name, vertebrae)?.params().clone();
     for &(parameter, value) in overrides {
         parameter.set(&mut p, value);
     }
@@ -211,7 +211,7 @@ pub fn shared_task_with(
     let task = if overrides.is_empty() {
         Task::new(name, vertebrae)?
     } else {
-        let mut p = shared_task(name, vertebrae)?.params.clone();
+        let mut p = shared_task(name, vertebrae)?.params().clone();
         for &(parameter, value) in overrides {
             parameter.set(&mut p, value);
         }
@@ -264,20 +264,19 @@ impl Setup {
     /// parameters, see [`crate::bench`]); `config.task` names it.
     pub fn for_task(config: Config, base: Arc<Task>) -> Self {
         let task = if config.noise {
-            let mut t = (*base).clone();
-            t.params.noise.enabled = true;
-            Arc::new(t)
+            Arc::new((*base).clone().with_noise(true))
         } else {
             base
         };
-        let n_cables = task.params.n_cables();
-        let n_states = task.params.n_states();
+        let n_cables = task.params().n_cables();
+        let n_states = task.params().n_states();
         let mut low = vec![f64::INFINITY; n_cables];
         let mut high = vec![f64::NEG_INFINITY; n_cables];
         for u in task
-            .reference_inputs
+            .reference_inputs()
             .iter()
-            .chain(std::iter::once(&task.initial_rest_lengths))
+            .map(Vec::as_slice)
+            .chain(std::iter::once(task.initial_rest_lengths()))
         {
             for j in 0..n_cables {
                 low[j] = low[j].min(u[j]);
@@ -290,20 +289,20 @@ impl Setup {
             // The physical variant refuses rest lengths <= 0: keep a millimetre.
             low[j] = low[j].max(1e-3);
         }
-        let layout = task.params.layout();
+        let layout = task.params().layout();
         let obs_dim = n_states * (1 + config.lookahead.len()) + n_cables * (1 + config.input_lookahead.len());
         let mut limits = state_limits(&layout);
         // Fast references (the paper timings turn at up to 49 rad/s) widen the velocity limits
         // to twice the reference's largest value.
         for (i, lim) in limits.iter_mut().enumerate() {
             if layout.is_velocity(i) {
-                let peak = task.reference.states.iter().map(|x| x[i].abs()).fold(0.0, f64::max);
+                let peak = task.reference().states.iter().map(|x| x[i].abs()).fold(0.0, f64::max);
                 *lim = lim.max(2.0 * peak);
             }
         }
         Self {
             limits,
-            n_bodies: task.params.vertebrae,
+            n_bodies: task.params().vertebrae,
             config,
             task,
             low,
@@ -368,7 +367,7 @@ impl Setup {
     pub fn initial_action(&self, prev_action: &mut [f64]) {
         let reference = self.task.reference_input(0);
         for (j, a) in prev_action.iter_mut().enumerate().take(self.n_cables) {
-            let u = self.task.initial_rest_lengths[j];
+            let u = self.task.initial_rest_lengths()[j];
             *a = match self.config.action_mode {
                 ActionMode::Normalized => self.to_normalized(j, u).clamp(-1.0, 1.0),
                 ActionMode::Metres => u.clamp(self.low[j], self.high[j]),
@@ -435,7 +434,7 @@ impl Setup {
             out[i] = x[i].clamp(-limits[i], limits[i]) as f32;
         }
         for (slot, &ahead) in self.config.lookahead.iter().enumerate() {
-            let r = self.task.reference.state(k + ahead);
+            let r = self.task.reference().state(k + ahead);
             let o = &mut out[n * (slot + 1)..n * (slot + 2)];
             for i in 0..n {
                 o[i] = r[i].clamp(-limits[i], limits[i]) as f32;
@@ -552,8 +551,8 @@ pub struct BendTask {
 impl BendTask {
     /// A task at its initial state.
     pub fn new(setup: Arc<Setup>) -> Result<Self, SpineError> {
-        let spine = Spine::with_state(setup.task.params.clone(), &setup.task.initial_state)?;
-        let rest_lengths = setup.task.initial_rest_lengths.clone();
+        let spine = Spine::with_state(setup.task.params().clone(), setup.task.initial_state())?;
+        let rest_lengths = setup.task.initial_rest_lengths().to_vec();
         let mut s = Self {
             prev_action: vec![0.0; setup.n_cables],
             setup,
@@ -593,7 +592,7 @@ impl BendTask {
     /// Back to the task's start: `initial_state` (default: the task's), noise restarted
     /// with `noise_seed`, previous action = the initial rest lengths.
     pub fn reset(&mut self, initial_state: Option<&[f64]>, noise_seed: u64) -> Result<(), SpineError> {
-        let x0 = initial_state.unwrap_or(&self.setup.task.initial_state);
+        let x0 = initial_state.unwrap_or(self.setup.task.initial_state());
         self.spine.set_state(x0)?;
         self.spine.set_clock(0.0, 0);
         if let Some(d) = self.spine.disturbance_mut() {
@@ -601,7 +600,8 @@ impl BendTask {
         }
         self.noise_seed = noise_seed;
         self.k = 0;
-        self.rest_lengths.copy_from_slice(&self.setup.task.initial_rest_lengths);
+        self.rest_lengths
+            .copy_from_slice(self.setup.task.initial_rest_lengths());
         self.setup.initial_action(&mut self.prev_action);
         self.clipped_total = 0;
         self.elapsed = 0;
@@ -671,8 +671,8 @@ impl BendTask {
     /// Mean and top position and angle errors against the reference at the current step.
     pub fn errors(&self) -> (f64, f64, f64, f64) {
         let x = self.spine.state();
-        let reference = self.setup.task.reference.state(self.k);
-        let layout = self.setup.task.params.layout();
+        let reference = self.setup.task.reference().state(self.k);
+        let layout = self.setup.task.params().layout();
         let n = self.setup.n_bodies;
         let (mut pos, mut ang, mut top_pos, mut top_ang) = (0.0, 0.0, 0.0, 0.0);
         for b in 0..n {

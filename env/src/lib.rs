@@ -101,17 +101,17 @@ impl Simulator {
     fn new(task: &str, vertebrae: usize, noise: bool, noise_seed: u64) -> PyResult<Self> {
         let name = parse_task(task)?;
         let base = bend::shared_task(name, vertebrae).map_err(to_py)?;
-        let mut params = base.params.clone();
+        let mut params = base.params().clone();
         params.noise.enabled = noise;
         params.noise.seed = noise_seed;
-        let spine = Spine::with_state(params, &base.initial_state).map_err(to_py)?;
+        let spine = Spine::with_state(params, base.initial_state()).map_err(to_py)?;
         Ok(Self { task: base, spine })
     }
 
     /// Task name.
     #[getter]
     fn task(&self) -> &'static str {
-        self.task.name.as_str()
+        self.task.name().as_str()
     }
     /// State length.
     #[getter]
@@ -141,7 +141,7 @@ impl Simulator {
     /// Episode length in control steps.
     #[getter]
     fn episode_steps(&self) -> usize {
-        self.task.steps
+        self.task.steps()
     }
     /// Simulated time, s.
     #[getter]
@@ -164,7 +164,7 @@ impl Simulator {
     }
     /// Reset the state to the task's initial state and the clock to 0.
     fn reset(&mut self) -> PyResult<()> {
-        self.spine.set_state(&self.task.initial_state).map_err(to_py)?;
+        self.spine.set_state(self.task.initial_state()).map_err(to_py)?;
         self.spine.set_clock(0.0, 0);
         Ok(())
     }
@@ -267,25 +267,25 @@ impl Simulator {
 
     /// The task's reference states, shape (samples, n_states).
     fn reference_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.task.reference.states)
+        rows(py, &self.task.reference().states)
     }
     /// The inverse-statics rest lengths at every reference sample, shape (samples, n_cables).
     fn reference_inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.task.reference_inputs)
+        rows(py, self.task.reference_inputs())
     }
     /// The task's initial state.
     fn initial_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.task.initial_state)
+        PyArray1::from_slice(py, self.task.initial_state())
     }
     /// The rest lengths before the first action, m.
     fn initial_rest_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.task.initial_rest_lengths)
+        PyArray1::from_slice(py, self.task.initial_rest_lengths())
     }
 
     /// Snapshot as JSON (pickling).
     fn to_json(&self) -> PyResult<String> {
         let s = SimulatorSnapshot {
-            task: self.task.name.as_str().into(),
+            task: self.task.name().as_str().into(),
             vertebrae: self.spine.model().n_bodies(),
             params: self.spine.params().clone(),
             state: self.spine.state().to_vec(),
@@ -369,22 +369,22 @@ fn bounds<'py>(py: Python<'py>, b: (Vec<f32>, Vec<f32>)) -> (Bound<'py, PyArray1
 /// Common read-only accessors of a setup.
 fn setup_info<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("task", s.task.name.as_str())?;
+    d.set_item("task", s.task.name().as_str())?;
     d.set_item("n_states", s.n_states)?;
     d.set_item("n_cables", s.n_cables)?;
     d.set_item("n_bodies", s.n_bodies)?;
     d.set_item("obs_dim", s.obs_dim)?;
     d.set_item("control_period", s.task.control_period())?;
-    d.set_item("reference_dt", s.task.reference.dt)?;
-    d.set_item("internal_step", s.task.params.internal_step)?;
-    d.set_item("control_substeps", s.task.params.control_substeps)?;
-    d.set_item("episode_steps", s.task.steps)?;
+    d.set_item("reference_dt", s.task.reference().dt)?;
+    d.set_item("internal_step", s.task.params().internal_step)?;
+    d.set_item("control_substeps", s.task.params().control_substeps)?;
+    d.set_item("episode_steps", s.task.steps())?;
     d.set_item("rest_length_low", s.low.clone().into_pyarray(py))?;
     d.set_item("rest_length_high", s.high.clone().into_pyarray(py))?;
-    d.set_item("initial_state", PyArray1::from_slice(py, &s.task.initial_state))?;
+    d.set_item("initial_state", PyArray1::from_slice(py, s.task.initial_state()))?;
     d.set_item(
         "initial_rest_lengths",
-        PyArray1::from_slice(py, &s.task.initial_rest_lengths),
+        PyArray1::from_slice(py, s.task.initial_rest_lengths()),
     )?;
     Ok(d)
 }
@@ -518,11 +518,11 @@ impl PyBendTask {
     }
     /// The reference states, (samples, n_states).
     fn reference_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.inner.setup().task.reference.states)
+        rows(py, &self.inner.setup().task.reference().states)
     }
     /// The reference inputs (inverse statics), (samples, n_cables), m.
     fn reference_inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.inner.setup().task.reference_inputs)
+        rows(py, self.inner.setup().task.reference_inputs())
     }
     /// An RGB frame, (height, width, 3) uint8.
     #[pyo3(signature = (width = 480, height = 480))]

@@ -237,7 +237,7 @@ impl Controller {
         let task = self.task.clone();
         let mpc = self.reference_mpc("linearization_input")?;
         let obs = Observation {
-            state: &task.initial_state,
+            state: task.initial_state(),
             step,
             task: &task,
         };
@@ -266,7 +266,7 @@ impl Controller {
         u: Option<ArrayArg<'_>>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
         let task = self.task.clone();
-        let (ns, nu) = (task.params.n_states(), task.params.n_cables());
+        let (ns, nu) = (task.params().n_states(), task.params().n_cables());
         let mpc = self.reference_mpc("act_with_model")?;
         let x = vector_arg("state", &state, ns)?;
         let value = vector_arg("value", &value, ns)?;

@@ -100,8 +100,8 @@ pub fn render(task: &BendTask, width: usize, height: usize) -> Vec<u8> {
     );
 
     // Reference paths of the vertebra centres.
-    let layout = setup.task.params.layout();
-    let reference = &setup.task.reference;
+    let layout = setup.task.params().layout();
+    let reference = setup.task.reference();
     for b in 0..n {
         let (xi, zi) = (layout.x_position(b), layout.height(b));
         let mut prev: Option<(f64, f64)> = None;
@@ -125,7 +125,7 @@ pub fn render(task: &BendTask, width: usize, height: usize) -> Vec<u8> {
     // Cables, coloured by tension.
     let nodes = task.spine().node_positions();
     let tensions = task.spine().tensions(task.rest_lengths()).unwrap_or_default();
-    for (j, c) in setup.task.params.cables.iter().enumerate() {
+    for (j, c) in setup.task.params().cables.iter().enumerate() {
         let a = nodes[c.lower.body][c.lower.node];
         let b = nodes[c.upper.body][c.upper.node];
         let t = tensions.get(j).copied().unwrap_or(0.0);

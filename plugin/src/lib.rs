@@ -193,33 +193,33 @@ impl PluginPolicy {
                 expected: ABI_VERSION,
             });
         }
-        let (n_states, n_cables) = (task.params.n_states(), task.params.n_cables());
+        let (n_states, n_cables) = (task.params().n_states(), task.params().n_cables());
         let (mut ps, mut pc) = (0u32, 0u32);
         // SAFETY: two valid out-pointers, as the header declares.
         unsafe { dims(&mut ps, &mut pc) };
         if (ps != 0 && ps as usize != n_states) || (pc != 0 && pc as usize != n_cables) {
             return Err(PluginError::Dimensions {
                 path: path.to_owned(),
-                task: task.name.as_str().into(),
+                task: task.name().as_str().into(),
                 plugin_states: ps,
                 plugin_cables: pc,
                 task_states: n_states,
                 task_cables: n_cables,
             });
         }
-        let reference_states: Vec<f64> = task.reference.states.iter().flatten().copied().collect();
-        let reference_inputs: Vec<f64> = task.reference_inputs.iter().flatten().copied().collect();
-        let task_name = CString::new(task.name.as_str()).expect("task names have no NUL");
+        let reference_states: Vec<f64> = task.reference().states.iter().flatten().copied().collect();
+        let reference_inputs: Vec<f64> = task.reference_inputs().iter().flatten().copied().collect();
+        let task_name = CString::new(task.name().as_str()).expect("task names have no NUL");
         let task_c = TaskC {
             n_states: n_states as u32,
             n_cables: n_cables as u32,
-            n_vertebrae: task.params.vertebrae as u32,
-            n_steps: task.steps as u32,
-            n_samples: task.reference.len() as u32,
+            n_vertebrae: task.params().vertebrae as u32,
+            n_steps: task.steps() as u32,
+            n_samples: task.reference().len() as u32,
             control_period: task.control_period(),
             reference_states: reference_states.as_ptr(),
             reference_inputs: reference_inputs.as_ptr(),
-            initial_rest_lengths: task.initial_rest_lengths.as_ptr(),
+            initial_rest_lengths: task.initial_rest_lengths().as_ptr(),
             task_name: task_name.as_ptr(),
         };
         let mut message = vec![0 as c_char; 512];
@@ -240,7 +240,7 @@ impl PluginPolicy {
             };
             return Err(PluginError::Create {
                 path: path.to_owned(),
-                task: task.name.as_str().into(),
+                task: task.name().as_str().into(),
                 message: text,
             });
         }
@@ -298,7 +298,7 @@ impl Policy for PluginPolicy {
     fn act(&mut self, obs: &Observation<'_>) -> Result<Action, ControlError> {
         let t0 = Instant::now();
         obs.validate()?;
-        if obs.state.len() != self.n_states || obs.task.params.n_cables() != self.n_cables {
+        if obs.state.len() != self.n_states || obs.task.params().n_cables() != self.n_cables {
             return Err(ControlError::TaskMismatch(format!(
                 "{} was created for {} states / {} cables",
                 self.name, self.n_states, self.n_cables

@@ -227,7 +227,7 @@ fn a_plugin_state_of_another_shape_is_refused_before_the_plugin_runs() {
     // A state of another model shape is a typed error, not a call into the plugin.
     let task3 = Task::new(TaskName::Bend3d, 3).unwrap();
     let obs = ultraspine_controllers::Observation {
-        state: &task3.initial_state,
+        state: task3.initial_state(),
         step: 0,
         task: &task3,
     };

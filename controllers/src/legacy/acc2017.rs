@@ -68,15 +68,15 @@ struct Model {
 
 impl Acc2017Lp {
     pub fn new(task: &Task, cfg: SmoothingMpcConfig, u_lo: Vec<f64>, u_hi: Vec<f64>) -> Result<Self, ControlError> {
-        let model = SpineModel::new(task.params.clone())?;
+        let model = SpineModel::new(task.params().clone())?;
         Ok(Self {
             index: StateIndex::new(&model),
-            substeps: task.params.control_substeps as usize,
+            substeps: task.params().control_substeps as usize,
             model,
             cfg,
             u_lo,
             u_hi,
-            u_prev: task.initial_rest_lengths.clone(),
+            u_prev: task.initial_rest_lengths().to_vec(),
             plan: Vec::new(),
             plan_used: 0,
             asm: Assembly::default(),
@@ -85,7 +85,7 @@ impl Acc2017Lp {
     }
 
     pub fn restart(&mut self, task: &Task) {
-        self.u_prev.clone_from(&task.initial_rest_lengths);
+        self.u_prev = task.initial_rest_lengths().to_vec();
         self.plan.clear();
         self.plan_used = 0;
     }
@@ -206,7 +206,7 @@ impl Acc2017Lp {
         }
         // Objective epigraphs: |s − r| ≤ e, |s_k − s_{k−1}| ≤ d.
         for k in 1..=l.n {
-            let r = task.reference.state(t + k);
+            let r = task.reference().state(t + k);
             for (ti, &(i, _)) in tracked.iter().enumerate() {
                 asm.ineq(&[(l.x(k, i), 1.0), (e(k, ti), -1.0)], r[i]);
                 asm.ineq(&[(l.x(k, i), -1.0), (e(k, ti), -1.0)], -r[i]);
@@ -281,7 +281,7 @@ impl Acc2017Lp {
         if obs.step == 0 {
             self.restart(obs.task);
         }
-        let len = obs.task.reference.len();
+        let len = obs.task.reference().len();
         let h = self.cfg.horizon.min(len.saturating_sub(obs.step)).max(2);
         let m = self.linearize(obs.state, &self.u_prev);
         let finite = m.a.iter().chain(m.b.iter()).chain(m.c.iter()).all(|v| v.is_finite());

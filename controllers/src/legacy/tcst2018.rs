@@ -192,7 +192,7 @@ fn sym(i: usize, k: usize) -> usize {
 
 impl Tcst2018Mpc {
     pub fn new(task: &Task, cfg: ReferenceMpcConfig) -> Result<Self, ControlError> {
-        if task.params.model != ModelKind::Spine2d || task.params.n_cables() != NU {
+        if task.params().model != ModelKind::Spine2d || task.params().n_cables() != NU {
             return Err(ControlError::TaskMismatch(
                 "formulation tcst2018 is the original 2D controller: it needs a 2D task".into(),
             ));
@@ -206,20 +206,20 @@ impl Tcst2018Mpc {
                 ),
             });
         }
-        let plant = SpineModel::new(task.params.clone())?;
-        let substeps = task.params.control_substeps as usize;
+        let plant = SpineModel::new(task.params().clone())?;
+        let substeps = task.params().control_substeps as usize;
         let eps = task.control_period();
         let quarter = SpineModel::new(SpineParams {
             internal_step: eps / 4.0,
             control_substeps: 4,
-            ..task.params.clone()
+            ..task.params().clone()
         })?;
-        let reference_inputs = tcst2018_reference_inputs(&task.reference.states);
-        let shadow = task.reference.state(1).to_vec();
+        let reference_inputs = tcst2018_reference_inputs(&task.reference().states);
+        let shadow = task.reference().state(1).to_vec();
         let u_bar = vec![0.0; NU];
-        let m = linearize(&quarter, eps, &shadow, &u_bar, &task.initial_state);
+        let m = linearize(&quarter, eps, &shadow, &u_bar, task.initial_state());
         let mut asm = Assembly::default();
-        assemble(&cfg, &reference_inputs, &mut asm, &m, &task.initial_state, task, 0);
+        assemble(&cfg, &reference_inputs, &mut asm, &m, task.initial_state(), task, 0);
         let qp = QpSolver::new(&asm, &cfg.solver)?;
         Ok(Self {
             reference_inputs,
@@ -238,7 +238,7 @@ impl Tcst2018Mpc {
 
     /// Start an episode: shadow = the reference's second sample, ū = 0.
     pub fn restart(&mut self, task: &Task) {
-        self.shadow = task.reference.state(1).to_vec();
+        self.shadow = task.reference().state(1).to_vec();
         self.u_bar = vec![0.0; NU];
         self.last = vec![0.0; NU];
     }
@@ -387,7 +387,7 @@ fn assemble(
             mk.view_mut((0, j * NU), (NS, NU)).copy_from(&g[k - 1 - j]);
         }
         let w = s * if k < n { cfg.q } else { cfg.p };
-        let r = task.reference.state(t + k);
+        let r = task.reference().state(t + k);
         let wi = |i: usize| w * cfg.state_weights.as_ref().map_or(1.0, |v| v[i]);
         let mut wm = mk.clone();
         for i in 0..NS {

@@ -7,48 +7,36 @@ use ultraspine_core::{Task, TaskName};
 /// input by the initial rest lengths: the initial state is then an equilibrium that every
 /// sensible controller must keep, with zero cost.
 pub fn static_task(name: TaskName, vertebrae: usize) -> Task {
-    let mut task = Task::new(name, vertebrae).expect("task");
-    let mut x0 = task.initial_state.clone();
+    let task = Task::new(name, vertebrae).expect("task");
+    let mut x0 = task.initial_state().to_vec();
     // Zero the velocities (the paper 2D reference starts moving).
-    let dof = task.params.dof_per_body();
-    for b in 0..task.params.vertebrae {
+    let dof = task.params().dof_per_body();
+    for b in 0..task.params().vertebrae {
         for i in 0..dof {
             x0[2 * dof * b + dof + i] = 0.0;
         }
     }
-    let u0 = task.reference_inputs[0].clone();
-    task.initial_state = x0.clone();
-    task.initial_rest_lengths = u0.clone();
-    for s in task.reference.states.iter_mut() {
-        s.clone_from(&x0);
-    }
-    for u in task.reference_inputs.iter_mut() {
-        u.clone_from(&u0);
-    }
-    task
+    let u0 = task.reference_inputs()[0].clone();
+    task.with_start(x0.clone(), u0.clone())
+        .and_then(|t| t.with_constant_reference(&x0, &u0))
+        .expect("a static task")
 }
 
 /// Like [`static_task`], but the reference pose is displaced by `dx` in x (every vertebra),
 /// with its inverse-statics input as the reference input.
 pub fn displaced_task(name: TaskName, vertebrae: usize, dx: f64) -> Task {
-    let mut task = static_task(name, vertebrae);
-    let model = ultraspine_core::SpineModel::new(task.params.clone()).expect("model");
-    let mut r = task.initial_state.clone();
-    let dof = task.params.dof_per_body();
-    for b in 0..task.params.vertebrae {
+    let task = static_task(name, vertebrae);
+    let model = ultraspine_core::SpineModel::new(task.params().clone()).expect("model");
+    let mut r = task.initial_state().to_vec();
+    let dof = task.params().dof_per_body();
+    for b in 0..task.params().vertebrae {
         r[2 * dof * b] += dx;
     }
     let ur = model
         .inverse_statics(&r, &ultraspine_core::StaticsOptions::default())
         .expect("statics")
         .rest_lengths;
-    for s in task.reference.states.iter_mut() {
-        s.clone_from(&r);
-    }
-    for u in task.reference_inputs.iter_mut() {
-        u.clone_from(&ur);
-    }
-    task
+    task.with_constant_reference(&r, &ur).expect("a displaced task")
 }
 
 /// Largest absolute difference.
