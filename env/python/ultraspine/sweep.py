@@ -26,9 +26,16 @@ arrives. When every episode is in, each (variant, task, policy) is summarised ex
 ``report.md``). A variant is one (noise, parameter set, vertebrae) combination; with a single
 variant the files sit directly in ``DIR``, as a plain ``ultraspine bench`` run's would.
 
+Every value is checked before anything runs by the function that checks the command-line flags
+(:func:`ultraspine.bench.check_run`: episodes up to :data:`ultraspine.bench.MAX_EPISODES`,
+steps within each task, seeds, vertebra counts, parameters the model accepts); a bad one is a
+:class:`ultraspine.bench.BenchError` naming the file, the key and the value.
+
 Resuming: episodes whose files exist are skipped (``--no-resume`` reruns them). A Ray worker
 that dies is replaced and its task retried (``max_retries``); an episode that raises is
-recorded as failed, and its policy's JSON says so.
+recorded as failed, and its policy's JSON says so. Ctrl-C stops the sweep: the finished
+episodes stay, the runs whose episodes all finished are summarised, and the same command
+resumes the rest.
 """
 
 from __future__ import annotations
