@@ -18,7 +18,7 @@ pub struct RunOptions {
     pub noise_seed: Option<u64>,
     /// Seed passed to `Policy::reset`.
     pub policy_seed: u64,
-    /// Run only this many control steps (default: `task.steps`).
+    /// Run only this many control steps (default: `task.steps()`).
     pub steps: Option<usize>,
     /// The limits counted by [`Metrics::constraint_violations`].
     pub limits: ConstraintLimits,
@@ -50,7 +50,7 @@ impl Default for ConstraintLimits {
 }
 
 /// Metrics of one episode (field names as product.md §5). Errors are compared at the states
-/// reached after each control step, k = 1..=steps, against `task.reference.state(k)`; the
+/// reached after each control step, k = 1..=steps, against `task.reference().state(k)`; the
 /// initial state (k = 0) is the reference's and is left out.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
@@ -157,7 +157,7 @@ pub fn run_episode_with(
     options: &RunOptions,
     after_step: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Episode, RunError> {
-    run_episode_on_plant(task, &task.params, policy, options, after_step)
+    run_episode_on_plant(task, task.params(), policy, options, after_step)
 }
 
 /// [`run_episode_with`] on a plant that is not the task's model: the spine is built from
@@ -173,11 +173,11 @@ pub fn run_episode_on_plant(
     options: &RunOptions,
     after_step: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Episode, RunError> {
-    let steps = options.steps.unwrap_or(task.steps);
+    let steps = options.steps.unwrap_or(task.steps());
     let plant_err = |step, source| RunError::Plant { step, source };
     for (what, expected, got) in [
-        ("plant state length", task.params.n_states(), plant.n_states()),
-        ("plant cable count", task.params.n_cables(), plant.n_cables()),
+        ("plant state length", task.params().n_states(), plant.n_states()),
+        ("plant cable count", task.params().n_cables(), plant.n_cables()),
     ] {
         if expected != got {
             return Err(plant_err(0, SpineError::Dimension { what, expected, got }));
@@ -188,7 +188,7 @@ pub fn run_episode_on_plant(
     if let Some(seed) = options.noise_seed {
         params.noise.seed = seed;
     }
-    let mut spine = Spine::with_state(params, &task.initial_state).map_err(|e| plant_err(0, e))?;
+    let mut spine = Spine::with_state(params, task.initial_state()).map_err(|e| plant_err(0, e))?;
     policy.reset(options.policy_seed);
     let mut states = Vec::with_capacity(steps + 1);
     let mut inputs = Vec::with_capacity(steps);
@@ -236,7 +236,7 @@ pub fn run_episode_on_plant(
 }
 
 /// The per-step tracking errors of an episode (every vertebra, bottom first): row k − 1 is the
-/// state x_k reached after control step k (k = 1..=T) against `task.reference.state(k)`, by
+/// state x_k reached after control step k (k = 1..=T) against `task.reference().state(k)`, by
 /// [`StateLayout::tracking_error`](ultraspine_core::StateLayout::tracking_error). The episode
 /// metrics, the benchmark's `.npz` and the report's figures all derive from these.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -250,13 +250,13 @@ pub struct TrackingErrors {
 impl TrackingErrors {
     /// The errors of the states x_1..x_T of `states` (x_0..x_T) against `task`'s reference.
     pub fn of(task: &Task, states: &[Vec<f64>]) -> Self {
-        let layout = task.params.layout();
+        let layout = task.params().layout();
         let mut errors = Self {
             position_m: Vec::with_capacity(states.len().saturating_sub(1)),
             angle_rad: Vec::with_capacity(states.len().saturating_sub(1)),
         };
         for (k, x) in states.iter().enumerate().skip(1) {
-            let r = task.reference.state(k);
+            let r = task.reference().state(k);
             let (pos, ang): (Vec<f64>, Vec<f64>) = (0..layout.vertebrae())
                 .map(|b| {
                     let e = layout.tracking_error(b, x, r);
@@ -301,7 +301,7 @@ fn metrics_of_errors(
     diagnostics: &[Diagnostics],
     act_times_s: &[f64],
 ) -> Metrics {
-    let ix = task.params.layout();
+    let ix = task.params().layout();
     let n = ix.vertebrae();
     let steps = errors.steps();
     let mut sum_pos = vec![0.0; n];
@@ -347,7 +347,7 @@ fn metrics_of_errors(
     let count = act_times_s.len().max(1) as f64;
     let top = n - 1;
     Metrics {
-        task: task.name.as_str().to_string(),
+        task: task.name().as_str().to_string(),
         policy: policy.to_string(),
         noise: options.noise_seed.is_some(),
         seed: options.noise_seed,

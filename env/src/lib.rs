@@ -103,17 +103,17 @@ impl Simulator {
     fn new(task: &str, vertebrae: usize, noise: bool, noise_seed: u64) -> PyResult<Self> {
         let name = parse_task(task)?;
         let base = bend::shared_task(name, vertebrae).map_err(to_py)?;
-        let mut params = base.params.clone();
+        let mut params = base.params().clone();
         params.noise.enabled = noise;
         params.noise.seed = noise_seed;
-        let spine = Spine::with_state(params, &base.initial_state).map_err(to_py)?;
+        let spine = Spine::with_state(params, base.initial_state()).map_err(to_py)?;
         Ok(Self { task: base, spine })
     }
 
     /// Task name.
     #[getter]
     fn task(&self) -> &'static str {
-        self.task.name.as_str()
+        self.task.name().as_str()
     }
     /// State length.
     #[getter]
@@ -143,7 +143,7 @@ impl Simulator {
     /// Episode length in control steps.
     #[getter]
     fn episode_steps(&self) -> usize {
-        self.task.steps
+        self.task.steps()
     }
     /// Simulated time, s.
     #[getter]
@@ -166,7 +166,7 @@ impl Simulator {
     }
     /// Reset the state to the task's initial state and the clock to 0.
     fn reset(&mut self) -> PyResult<()> {
-        self.spine.set_state(&self.task.initial_state).map_err(to_py)?;
+        self.spine.set_state(self.task.initial_state()).map_err(to_py)?;
         self.spine.set_clock(0.0, 0);
         Ok(())
     }
@@ -269,25 +269,25 @@ impl Simulator {
 
     /// The task's reference states, shape (samples, n_states).
     fn reference_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.task.reference.states)
+        rows(py, &self.task.reference().states)
     }
     /// The inverse-statics rest lengths at every reference sample, shape (samples, n_cables).
     fn reference_inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.task.reference_inputs)
+        rows(py, self.task.reference_inputs())
     }
     /// The task's initial state.
     fn initial_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.task.initial_state)
+        PyArray1::from_slice(py, self.task.initial_state())
     }
     /// The rest lengths before the first action, m.
     fn initial_rest_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.task.initial_rest_lengths)
+        PyArray1::from_slice(py, self.task.initial_rest_lengths())
     }
 
     /// Snapshot as JSON (pickling).
     fn to_json(&self) -> PyResult<String> {
         let s = SimulatorSnapshot {
-            task: self.task.name.as_str().into(),
+            task: self.task.name().as_str().into(),
             vertebrae: self.spine.model().n_bodies(),
             params: self.spine.params().clone(),
             state: self.spine.state().to_vec(),
@@ -371,23 +371,23 @@ fn bounds<'py>(py: Python<'py>, b: (Vec<f32>, Vec<f32>)) -> (Bound<'py, PyArray1
 /// Common read-only accessors of a setup.
 fn setup_info<'py>(py: Python<'py>, s: &Setup) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("task", s.task.name.as_str())?;
+    d.set_item("task", s.task.name().as_str())?;
     d.set_item("n_states", s.n_states)?;
     d.set_item("n_cables", s.n_cables)?;
     d.set_item("n_bodies", s.n_bodies)?;
-    d.set_item("state_layout", layout::PyStateLayout::from(s.task.params.layout()))?;
+    d.set_item("state_layout", layout::PyStateLayout::from(s.task.params().layout()))?;
     d.set_item("obs_dim", s.obs_dim)?;
     d.set_item("control_period", s.task.control_period())?;
-    d.set_item("reference_dt", s.task.reference.dt)?;
-    d.set_item("internal_step", s.task.params.internal_step)?;
-    d.set_item("control_substeps", s.task.params.control_substeps)?;
-    d.set_item("episode_steps", s.task.steps)?;
+    d.set_item("reference_dt", s.task.reference().dt)?;
+    d.set_item("internal_step", s.task.params().internal_step)?;
+    d.set_item("control_substeps", s.task.params().control_substeps)?;
+    d.set_item("episode_steps", s.task.steps())?;
     d.set_item("rest_length_low", s.low.clone().into_pyarray(py))?;
     d.set_item("rest_length_high", s.high.clone().into_pyarray(py))?;
-    d.set_item("initial_state", PyArray1::from_slice(py, &s.task.initial_state))?;
+    d.set_item("initial_state", PyArray1::from_slice(py, s.task.initial_state()))?;
     d.set_item(
         "initial_rest_lengths",
-        PyArray1::from_slice(py, &s.task.initial_rest_lengths),
+        PyArray1::from_slice(py, s.task.initial_rest_lengths()),
     )?;
     Ok(d)
 }
@@ -541,11 +541,11 @@ impl PyBendTask {
     }
     /// The reference states, (samples, n_states).
     fn reference_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.inner.setup().task.reference.states)
+        rows(py, &self.inner.setup().task.reference().states)
     }
     /// The reference inputs (inverse statics), (samples, n_cables), m.
     fn reference_inputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, &self.inner.setup().task.reference_inputs)
+        rows(py, self.inner.setup().task.reference_inputs())
     }
     /// An RGB frame, (height, width, 3) uint8; `inset` as the `render_inset` option
     /// (default: its default).
@@ -890,7 +890,6 @@ impl BatchOut {
 /// The extension module.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
     m.add_class::<Simulator>()?;
     m.add_class::<PyBendTask>()?;
     m.add_class::<PyBendTaskBatch>()?;
@@ -903,9 +902,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::run_episode, m)?)?;
     m.add_function(wrap_pyfunction!(bench::summarize_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(bench::metrics_of_trajectory, m)?)?;
-    m.add("SimulationError", py.get_type::<errors::SimulationError>())?;
-    m.add("InfeasiblePoseError", py.get_type::<errors::InfeasiblePoseError>())?;
-    m.add("PluginError", py.get_type::<errors::PluginError>())?;
+    errors::register(m)?;
     m.add("TENSION_SCALE", render::TENSION_SCALE)?;
     m.add("ENV_DEFAULTS", EnvOptions::defaults_json())?;
     m.add("MAX_TASK_VERTEBRAE", options::MAX_TASK_VERTEBRAE)?;
@@ -916,7 +913,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("INFO_KEYS", bend::INFO_KEYS.to_vec())?;
     // The default timing's episode length (the registered environments' `max_episode_steps`).
-    m.add("EPISODE_STEPS", Task::new(TaskName::Bend2d, 1).map_err(to_py)?.steps)?;
+    m.add("EPISODE_STEPS", Task::new(TaskName::Bend2d, 1).map_err(to_py)?.steps())?;
     m.add("TASKS", TaskName::ALL.iter().map(|t| t.as_str()).collect::<Vec<_>>())?;
     m.add(
         "PARAMETERS",

@@ -180,8 +180,8 @@ impl View {
 /// offsets.
 fn draw_scene(cv: &mut Canvas, task: &BendTask, view: &View, unit: f64, crosshair_targets: bool) {
     let setup = task.setup();
-    let layout = setup.task.params.layout();
-    let reference = &setup.task.reference;
+    let layout = setup.task.params().layout();
+    let reference = &setup.task.reference();
     let stride = (reference.len() / 200).max(1);
     for b in 0..setup.n_bodies {
         let (xi, zi) = (layout.x_position(b), layout.height(b));
@@ -211,7 +211,7 @@ fn draw_scene(cv: &mut Canvas, task: &BendTask, view: &View, unit: f64, crosshai
     // Cables, coloured by tension.
     let nodes = task.spine().node_positions();
     let tensions = task.spine().tensions(task.rest_lengths()).unwrap_or_default();
-    for (j, c) in setup.task.params.cables.iter().enumerate() {
+    for (j, c) in setup.task.params().cables.iter().enumerate() {
         let a = nodes[c.lower.body][c.lower.node];
         let b = nodes[c.upper.body][c.upper.node];
         let t = tensions.get(j).copied().unwrap_or(0.0);
@@ -292,9 +292,9 @@ fn draw_inset(cv: &mut Canvas, task: &BendTask, top: i64, margin: i64, scale: i6
     if size < 16 {
         return;
     }
-    let layout = task.setup().task.params.layout();
+    let layout = task.setup().task.params().layout();
     let vertebra = task.setup().n_bodies - 1;
-    let target = task.setup().task.reference.state(task.step_index());
+    let target = task.setup().task.reference().state(task.step_index());
     let view = View {
         scale: size as f64 / INSET_WINDOW,
         centre: (target[layout.x_position(vertebra)], target[layout.height(vertebra)]),
