@@ -4,6 +4,9 @@
 use ultraspine_controllers::{Episode, RunOptions, SmoothingMpc, acc2017, published, run_episode};
 use ultraspine_core::{Task, TaskName};
 
+mod common;
+use common::{column, read_csv};
+
 const POLICY: &str = "smoothing-mpc@acc2017";
 
 /// Per-vertebra RMS of e_x (m) and e_G (rad) over the 79 steps, refx(:, k) − traj(:, k + 1).
@@ -67,8 +70,21 @@ fn smoothing_mpc_acc2017_reproduces_the_published_3d_tracking_statistics() {
         fig("top_rms_position_error_m") * 100.0,
         &ep.inputs[0][..8],
     );
-    // Reached: e_x 0.0189 / 0.0994 / 0.4814 cm, top position error 0.482 cm (within 1.5 % of
-    // the published figures).
+    // Reached: e_x 0.0199 / 0.0985 / 0.4860 cm, e_G 0.878 / 0.893 / 1.140 deg, top position
+    // error 0.486 cm, with the core's acc2017 variant carrying the generated code's L̇
+    // artefact (§3.3) that touches the first step and the first linearisation. Without it the
+    // e_G were 4 %, 8 % and 13 % off.
+    // The first input (retractions r0 − u) against the published one: not asserted, as the
+    // first LP sees the linearisation through the part of the L̇ artefact the spec does not give
+    // (the first step is 1.9e-4 from the recording), and its optimum is degenerate; the
+    // statistics below are the target.
+    let (h, rows) = read_csv("3d_mpc_published_nonoise_recorded.csv");
+    let r0 = task.params().nominal_rest_lengths();
+    let off: Vec<f64> = (0..24)
+        .map(|j| (r0[j] - ep.inputs[0][j] - column(&h, &rows, &format!("u{}", j + 1))[1]).abs())
+        .collect();
+    let cables = (0..24).filter(|&j| off[j] > 1e-6).map(|j| j + 1).collect::<Vec<_>>();
+    println!("acc2017: first input off the published one by more than 1e-6 in cables {cables:?}");
     assert!(within(ex[2], fig("rms_ex_m[2]"), 0.03), "top e_x {}", ex[2]);
     assert!(within(top, fig("top_rms_position_error_m"), 0.03), "top {top}");
     for b in 0..3 {
@@ -77,14 +93,8 @@ fn smoothing_mpc_acc2017_reproduces_the_published_3d_tracking_statistics() {
             "e_x[{b}] {}",
             ex[b]
         );
-    }
-    // e_G reaches 0.911 / 0.961 / 0.988 deg against 0.878 / 0.893 / 1.142: 4 %, 8 % and 13 %
-    // off, outside the 5 % target. The first input differs from the published one in one
-    // top-vertebra cable (18: 1 cm against 0); the first linearisation of the original carried
-    // the generated code's L̇ artefact (§3.3), not reproduced here. Pinned at 15 %.
-    for b in 0..3 {
         assert!(
-            within(eg[b], fig(&format!("rms_eG_rad[{b}]")), 0.15),
+            within(eg[b], fig(&format!("rms_eG_rad[{b}]")), 0.05),
             "e_G[{b}] {}",
             eg[b]
         );

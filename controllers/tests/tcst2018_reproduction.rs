@@ -2,32 +2,11 @@
 //! (`tests/vectors/2d_mpc_published_nodisturb_replay.csv`, §6.1 and §7.2 of the original-model
 //! spec): the original controller as coded, solved with clarabel.
 
-use std::path::PathBuf;
-
 use ultraspine_controllers::{ReferenceMpc, RunOptions, published, run_episode, tcst2018, tcst2018_reference_inputs};
 use ultraspine_core::{Task, TaskName};
 
-/// The columns of a test-vector CSV (header row, numbers; `#` lines skipped).
-fn read_csv(name: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../tests/vectors")
-        .join(name);
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
-fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
-    let i = header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name}"));
-    rows.iter().map(|r| r[i]).collect()
-}
+mod common;
+use common::{column, read_csv};
 
 #[test]
 fn the_original_inverse_statics_reproduces_the_published_reference_inputs() {

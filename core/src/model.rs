@@ -493,7 +493,17 @@ impl SpineModel {
             Variant::Acc2017 => {
                 // Slack variable first, damping from the upper vertebra only (§3.3).
                 if non_negative_or_nan(stretch.value()) {
-                    let rate = (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len;
+                    // The generated L̇ (`dlengths_dt.m`) differentiates through |d_i| and so
+                    // divides by sign(d_i)²: with a chord component exactly 0.0 it gives 0, not
+                    // d·v/L (§3.3). That happens only at exactly symmetric states (vertebrae 2
+                    // and 3 at the rest pose, both shifted by the 1e-6 hack), i.e. in the first
+                    // step and the first linearisation of the published runs, which come out as
+                    // they did only with it (controllers/tests/acc2017_reproduction.rs).
+                    let rate = if d.iter().any(|c| c.value() == 0.0) {
+                        S::zero()
+                    } else {
+                        (d[0] * vu[0] + d[1] * vu[1] + d[2] * vu[2]) / len
+                    };
                     let t = stretch * k + rate * c;
                     if positive_or_nan(t.value()) { t } else { S::zero() }
                 } else {

@@ -29,7 +29,8 @@ pub enum Variant {
     Tcst2018,
     /// The original 3D code (§3.3-3.4): force density, tension on the slack variable,
     /// damping from the upper vertebra only, saddle reactions on the lower vertebra missing,
-    /// the 1e-6 coordinate shift before the tension evaluation.
+    /// the 1e-6 coordinate shift before the tension evaluation, and the generated code's L̇ = 0
+    /// on a chord with an exactly zero component (symmetric states only).
     Acc2017,
 }
 

@@ -172,8 +172,9 @@ fn replay_3d(file: &str) -> (f64, f64, f64) {
     let rec = state3d_names("_rec");
     let one = state3d_names("_onestep");
     let ucols: Vec<String> = (1..=24).map(|j| format!("u{j}")).collect();
-    // One-step maps from recorded state k−1 with input u(k), from step 2 on (step 1 is
-    // touched by the generated code's L̇ artefact at the exactly symmetric rest pose).
+    // One-step maps from recorded state k−1 with input u(k), from step 2 on; step 1 starts
+    // at the exactly symmetric rest pose, where the generated code's L̇ artefact acts (§3.3),
+    // and is checked on its own (`acc2017_first_published_step_carries_the_rate_artefact`).
     let mut worst_one = 0.0f64;
     for k in 2..t.rows.len() {
         let mut x = t.pick(k - 1, &rec);
@@ -201,13 +202,43 @@ fn replay_3d(file: &str) -> (f64, f64, f64) {
     (worst_one, worst_pos, worst_ang)
 }
 
+/// Largest absolute difference of the first published step (rest pose, the LP's first input)
+/// from the recording.
+fn first_published_step(file: &str) -> f64 {
+    let t = Table::load(file);
+    let model = acc2017_model();
+    let r0 = model.params().nominal_rest_lengths();
+    let ucols: Vec<String> = (1..=24).map(|j| format!("u{j}")).collect();
+    let mut x = t.pick(0, &state3d_names("_rec"));
+    model.integrate(&mut x, &retraction_to_rest(&t.pick(1, &ucols), &r0), 1);
+    let want = t.pick(1, &state3d_names("_onestep"));
+    (0..36).map(|i| (x[i] - want[i]).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn acc2017_first_published_step_carries_the_rate_artefact() {
+    // With L̇ = 0 on the chords with an exactly zero component (the vertical cables between
+    // the shifted vertebrae 2 and 3), the first step is within 2e-4 of the recording; the clean
+    // L̇ = d·v/L is 6.0e-3 off (in Ġ of vertebra 3). The rest of the difference is the part of
+    // the generated expression not known from the spec; it affects this one step only.
+    for file in [
+        "3d_mpc_published_nonoise_recorded.csv",
+        "3d_mpc_published_withnoise_recorded.csv",
+    ] {
+        let worst = first_published_step(file);
+        eprintln!("{file}: first step {worst:e}");
+        assert!(worst < 2e-4, "{file}: first step {worst:e}");
+    }
+}
+
 #[test]
 fn acc2017_replays_published_run_without_noise() {
     let (one, pos, ang) = replay_3d("3d_mpc_published_nonoise_recorded.csv");
     eprintln!("acc2017 published run: one-step maps {one:e} rel, replay {pos:e} m, {ang:e} rad");
     assert!(one < 1e-12, "one-step maps: {one:e}");
-    assert!(pos < 2e-6, "replay position: {pos:e} m");
-    assert!(ang < 3e-5, "replay angle: {ang:e} rad");
+    // 5.5e-7 m and 5.2e-7 rad: what is left of the first step's artefact (see above).
+    assert!(pos < 1e-6, "replay position: {pos:e} m");
+    assert!(ang < 1e-6, "replay angle: {ang:e} rad");
 }
 
 #[test]

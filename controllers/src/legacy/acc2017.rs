@@ -25,11 +25,10 @@
 //! rest pose with the nominal rest lengths (retraction 0), as `linearize_dynamics.m`. The
 //! absolute values are epigraph variables; everything is hard (the original had no slacks).
 //!
-//! Not reproduced: the generated code's L̇ artefact at exactly symmetric states (§3.3), which
-//! touched the very first linearisation; the clean L̇ of the core is used throughout. (Emulated
-//! as L̇ = 0 on the cables between vertebrae 2 and 3 in the first tensions of every symmetric
-//! perturbation, it moved the first input away from the published one rather than towards it,
-//! so the exact form of the artefact is not known well enough here.)
+//! The model's acc2017 variant carries the generated code's L̇ artefact at exactly symmetric
+//! states (§3.3: L̇ = 0 on a chord with an exactly zero component), which touches only the
+//! very first linearisation, at the rest pose; with it the per-vertebra e_x come within 5 % and
+//! the e_G within 0.3 % of the published ones (without it, e_G was up to 13 % off).
 
 use std::time::Instant;
 

@@ -1,6 +1,8 @@
 //! Helpers shared by the controller tests.
 #![allow(dead_code)]
 
+use std::path::PathBuf;
+
 use ultraspine_core::{Task, TaskName};
 
 /// `name` with its reference replaced by the initial pose held still, and the reference
@@ -43,4 +45,26 @@ pub fn displaced_task(name: TaskName, vertebrae: usize, dx: f64) -> Task {
 pub fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// The columns of a test-vector CSV (header row, numbers; `#` lines skipped).
+pub fn read_csv(name: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/vectors")
+        .join(name);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+pub fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let i = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    rows.iter().map(|r| r[i]).collect()
 }
