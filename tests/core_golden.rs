@@ -9,7 +9,13 @@
 use ultraspine_core::{Spine, Task, TaskName};
 
 /// (control steps, FNV-1a digest of the final state's bit patterns).
-const GOLDEN: (usize, u64) = (100, 0xf462_4959_a957_da88);
+///
+/// Changed once, from `0xf462_4959_a957_da88`, when plain-`f64` stepping of the physical
+/// variant moved to the specialised kernel (`core/src/kernel.rs`: Newton–Euler form, its own
+/// sine and cosine): the same dynamics in another operation order. Over this scenario the
+/// kernel's states stay within 3.3e-15 (norm-wise relative) of the generic path's, which
+/// produced the old digest.
+const GOLDEN: (usize, u64) = (100, 0x5639_a777_8c05_e8f7);
 
 fn fnv1a(bits: impl Iterator<Item = u64>) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

@@ -35,6 +35,16 @@ fn steps(c: &mut Criterion) {
                 x
             })
         });
+        if model.uses_kernel() {
+            // The generic path the kernel replaced, in the same run (the "before" column).
+            g.bench_function(format!("{label}_generic_x1000"), |b| {
+                b.iter(|| {
+                    let mut x = x0.clone();
+                    model.integrate_generic(&mut x, black_box(&u), 1000);
+                    x
+                })
+            });
+        }
     }
     g.finish();
 }

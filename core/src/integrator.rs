@@ -6,8 +6,22 @@ use crate::scalar::Real;
 
 impl SpineModel {
     /// Advance `x` in place by `n_steps` internal steps of the model's integrator with the
-    /// input `u` held constant (no disturbance: that belongs to the simulator).
+    /// input `u` held constant (no disturbance: that belongs to the simulator). On plain `f64`
+    /// with a kernel (see [`SpineModel::uses_kernel`]) the specialised kernel steps, otherwise
+    /// [`Self::integrate_generic`].
     pub fn integrate<S: Real>(&self, x: &mut [S], u: &[S], n_steps: usize) {
+        if let (Some(kernel), Some(up)) = (self.kernel(), S::as_plain(u))
+            && let Some(xp) = S::as_plain_mut(x)
+        {
+            kernel.integrate(xp, up, n_steps);
+            return;
+        }
+        self.integrate_generic(x, u, n_steps);
+    }
+
+    /// [`Self::integrate`] by the generic, differentiable code, whatever the scalar type: what
+    /// the dual-number Jacobians differentiate, and the reference the kernel is tested against.
+    pub fn integrate_generic<S: Real>(&self, x: &mut [S], u: &[S], n_steps: usize) {
         let h = self.params().internal_step;
         let ns = self.n_states();
         let mut k1: Stack<S, MAX_STATES> = zeros(ns);
@@ -18,7 +32,7 @@ impl SpineModel {
         match self.params().integrator {
             Integrator::Euler => {
                 for _ in 0..n_steps {
-                    self.derivative(x, u, &mut k1[..ns]);
+                    self.derivative_generic(x, u, &mut k1[..ns]);
                     for i in 0..ns {
                         x[i] += k1[i] * h;
                     }
@@ -26,19 +40,19 @@ impl SpineModel {
             }
             Integrator::Rk4 => {
                 for _ in 0..n_steps {
-                    self.derivative(x, u, &mut k1[..ns]);
+                    self.derivative_generic(x, u, &mut k1[..ns]);
                     for i in 0..ns {
                         stage[i] = x[i] + k1[i] * (0.5 * h);
                     }
-                    self.derivative(&stage[..ns], u, &mut k2[..ns]);
+                    self.derivative_generic(&stage[..ns], u, &mut k2[..ns]);
                     for i in 0..ns {
                         stage[i] = x[i] + k2[i] * (0.5 * h);
                     }
-                    self.derivative(&stage[..ns], u, &mut k3[..ns]);
+                    self.derivative_generic(&stage[..ns], u, &mut k3[..ns]);
                     for i in 0..ns {
                         stage[i] = x[i] + k3[i] * h;
                     }
-                    self.derivative(&stage[..ns], u, &mut k4[..ns]);
+                    self.derivative_generic(&stage[..ns], u, &mut k4[..ns]);
                     for i in 0..ns {
                         x[i] += (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0);
                     }

@@ -95,6 +95,17 @@ impl SpineModel {
             }
             first += W;
         }
+        if self.uses_kernel() {
+            // The dual numbers ran the generic code; the value a caller compares with the plant
+            // (an MPC's affine offset) must be the kernel's, which the plant steps with.
+            match map {
+                Map::Continuous => self.derivative(x, u, &mut value),
+                Map::Discrete(n) => {
+                    value.copy_from_slice(x);
+                    self.integrate(&mut value, u, *n);
+                }
+            }
+        }
         Linearization { value, a, b }
     }
 }

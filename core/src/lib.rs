@@ -22,6 +22,7 @@
 mod error;
 mod integrator;
 mod jacobian;
+mod kernel;
 mod model;
 mod noise;
 mod params;
@@ -30,6 +31,7 @@ mod scalar;
 mod sim;
 mod statics;
 mod task;
+mod trig;
 
 pub use error::SpineError;
 pub use jacobian::Linearization;

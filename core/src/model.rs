@@ -13,6 +13,7 @@
 use arrayvec::ArrayVec;
 
 use crate::error::SpineError;
+use crate::kernel::PhysicalKernel;
 use crate::params::{CableKind, CableSpec, MAX_NODES, MAX_VERTEBRAE, ModelKind, NodeRef, SpineParams, Variant};
 use crate::scalar::Real;
 
@@ -214,6 +215,9 @@ pub struct SpineModel {
     dof: usize,
     /// Whether the node table's first moment vanishes (translation and rotation decouple).
     decoupled: bool,
+    /// The specialised plain-`f64` kernel that [`Self::derivative`] and [`Self::integrate`]
+    /// use on `f64` for the physical variant with Euler or RK4; None for everything else.
+    kernel: Option<PhysicalKernel>,
 }
 
 impl SpineModel {
@@ -247,6 +251,7 @@ impl SpineModel {
         };
         debug_assert!(nodes.len() <= MAX_NODES);
         let decoupled = first_moment.iter().all(|&v| v == 0.0);
+        let kernel = PhysicalKernel::build(&params, &nodes);
         Ok(Self {
             params,
             nodes,
@@ -255,7 +260,20 @@ impl SpineModel {
             axes,
             dof,
             decoupled,
+            kernel,
         })
+    }
+
+    /// Whether plain-`f64` simulation ([`Self::derivative`], [`Self::integrate`] on `f64`)
+    /// runs on the specialised kernel: the physical variant with Euler or RK4 (and a node table
+    /// with well-posed rotational dynamics). Every face of the product steps through those two
+    /// functions, so they all get the kernel's numbers.
+    pub fn uses_kernel(&self) -> bool {
+        self.kernel.is_some()
+    }
+
+    pub(crate) fn kernel(&self) -> Option<&PhysicalKernel> {
+        self.kernel.as_ref()
     }
 
     /// The parameters the model was built from.
@@ -622,8 +640,21 @@ impl SpineModel {
         }
     }
 
-    /// The continuous dynamics ẋ = f(x, u).
+    /// The continuous dynamics ẋ = f(x, u): on plain `f64` with a kernel (see
+    /// [`Self::uses_kernel`]) the specialised kernel, otherwise [`Self::derivative_generic`].
     pub fn derivative<S: Real>(&self, x: &[S], u: &[S], xdot: &mut [S]) {
+        if let (Some(kernel), Some(xp), Some(up)) = (&self.kernel, S::as_plain(x), S::as_plain(u))
+            && let Some(out) = S::as_plain_mut(xdot)
+        {
+            kernel.derivative(xp, up, out);
+            return;
+        }
+        self.derivative_generic(x, u, xdot);
+    }
+
+    /// The continuous dynamics by the generic, differentiable code, whatever the scalar type:
+    /// what the dual-number Jacobians evaluate, and the reference the kernel is tested against.
+    pub fn derivative_generic<S: Real>(&self, x: &[S], u: &[S], xdot: &mut [S]) {
         let mut qdd: Stack<S, { MAX_STATES / 2 }> = zeros(self.n_states() / 2);
         if self.params.variant == Variant::Acc2017 {
             // The tensions see the shifted coordinates (§3.3): a second set of poses.

@@ -39,6 +39,19 @@ pub trait Real:
     fn zero() -> Self {
         Self::cst(0.0)
     }
+    /// The slice as plain `f64` values if `Self` is `f64`, else None: how the model hands
+    /// plain simulation to its specialised kernel without giving up the generic signature.
+    #[inline]
+    fn as_plain(x: &[Self]) -> Option<&[f64]> {
+        let _ = x;
+        None
+    }
+    /// Mutable form of [`Real::as_plain`].
+    #[inline]
+    fn as_plain_mut(x: &mut [Self]) -> Option<&mut [f64]> {
+        let _ = x;
+        None
+    }
 }
 
 impl Real for f64 {
@@ -61,6 +74,14 @@ impl Real for f64 {
     #[inline]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
+    }
+    #[inline]
+    fn as_plain(x: &[Self]) -> Option<&[f64]> {
+        Some(x)
+    }
+    #[inline]
+    fn as_plain_mut(x: &mut [Self]) -> Option<&mut [f64]> {
+        Some(x)
     }
 }
 

@@ -1,0 +1,581 @@
+//! The specialised stepping kernel of the physical variant: plain `f64`, built once per model.
+//!
+//! The generic model ([`crate::model`]) is written once over [`crate::Real`] so that it
+//! differentiates exactly; that generality (index lookups per node, dual-number-ready
+//! temporaries, a 6×6 mass matrix assembled and eliminated per body) costs most of its time.
+//! This kernel computes the same dynamics of the physical variant from tables prepared at
+//! construction:
+//!
+//! * **node slots**: only the (body, node) pairs some cable touches get world kinematics; the
+//!   fixed vertebra's slots hold their constant positions;
+//! * **cable endpoints** as slot indices, so the cable loop is two loads per end;
+//! * **mass-moment terms**: total mass, first moment `S = m Σ t_j`, the inertia about the body
+//!   origin `I = m Σ (|t_j|² 1 − t_j t_jᵀ)`, and the inverse of the inertia about the centre
+//!   of mass `I_c = I − (|S|² 1 − S Sᵀ)/M`.
+//!
+//! With these, each body's equations of motion are solved in Newton–Euler form instead of by
+//! eliminating `M(q) q̈ = Q − b`. Both are the same equations: the Lagrangian form is `Jᵀ` times
+//! the Newton–Euler form, with `J` the (invertible away from the Euler singularity) map from
+//! `(ṗ, q̇_angles)` to `(ṗ, ω)`. In the body frame, with `a = Rᵀp̈`, `ω = E(q) q̇_angles`,
+//! `α = E q̈_angles + Ė q̇_angles`, `f` and `τ` the cable force and torque about the origin:
+//!
+//! `M a + α × S + ω × (ω × S) = Rᵀf − M g Rᵀe_z`,   `S × a + I α + ω × (I ω) = Rᵀτ − g S × Rᵀe_z`,
+//!
+//! whose solution needs only the constant `I_c⁻¹` and the closed-form inverse of `E`:
+//! `I_c α = Rᵀτ − ω × (I ω) − S × (Rᵀf − ω × (ω × S))/M` (gravity exerts no torque about the
+//! centre of mass), then `p̈ = (f − R (α × S + ω × (ω × S)))/M − g e_z`. The planar body is
+//! the same with a scalar inertia.
+//!
+//! Arithmetic: plain IEEE `f64` in a fixed order (Rust never contracts to FMA, and `mul_add`
+//! is not used), sine and cosine from [`crate::trig`], so a state and input give the same bits
+//! on every platform. It differs from the generic path by rounding only (per-step agreement
+//! and trajectory drift are measured in `tests/kernel.rs`). The legacy variants, the legacy
+//! staging, and every derivative (dual numbers) keep the generic path.
+
+use arrayvec::ArrayVec;
+
+use crate::model::{Stack, zeros};
+use crate::params::{Integrator, MAX_NODES, MAX_VERTEBRAE, ModelKind, SpineParams, Variant};
+use crate::trig::sin_cos;
+
+/// Largest number of node slots: every node of every body.
+const MAX_SLOTS: usize = MAX_NODES * (MAX_VERTEBRAE + 1);
+/// Largest state vector.
+const MAX_STATES: usize = 12 * MAX_VERTEBRAE;
+/// A body whose inertia about its centre of mass is this small relative to its inertia about
+/// the origin (collinear or coincident nodes) has no well-posed rotational dynamics; such a
+/// model keeps the generic path, which reports it the way it always has.
+const DEGENERATE_INERTIA: f64 = 1e-12;
+
+type V3 = [f64; 3];
+type M3 = [[f64; 3]; 3];
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Geometry {
+    /// `(x, z, θ)` per body; node and slot coordinates are `(x, 0, z)` as in the generic model.
+    Planar,
+    /// `(x, y, z, T, G, P)` per body, `Rot = R3(P) R2(G) R1(T)`.
+    Spatial,
+}
+
+/// Mass properties shared by every moving body (one node table for all vertebrae).
+#[derive(Clone, Copy, Debug)]
+struct MassTerms {
+    /// 1 / (node mass × node count), 1/kg.
+    inv_total_mass: f64,
+    /// First moment `m Σ t_j`, body frame, kg m.
+    first_moment: V3,
+    /// Whether `Σ t_j` is exactly zero (then the translational and rotational equations
+    /// decouple and the coupling terms are skipped, as the generic model does).
+    decoupled: bool,
+    /// Inertia about the body origin, body frame, kg m² (spatial).
+    inertia: M3,
+    /// Inverse inertia about the centre of mass, body frame, 1/(kg m²) (spatial).
+    inv_inertia_com: M3,
+    /// Planar: inverse of the scalar inertia about the centre of mass.
+    inv_planar_inertia_com: f64,
+    /// Gravitational acceleration along −z, m/s².
+    gravity: f64,
+}
+
+/// The kernel: the tables of one model. Immutable; every evaluation uses its own scratch.
+#[derive(Clone, Debug)]
+pub(crate) struct PhysicalKernel {
+    geometry: Geometry,
+    /// RK4 (else forward Euler).
+    rk4: bool,
+    /// Internal step h, s.
+    step: f64,
+    n_bodies: usize,
+    n_states: usize,
+    stiffness: f64,
+    damping: f64,
+    /// Body-frame coordinates of every slot; the fixed vertebra's slots come first.
+    slot_node: Vec<V3>,
+    /// Slots of moving body b (0-based) are `body_slots[b]..body_slots[b + 1]`.
+    body_slots: Vec<usize>,
+    /// Slots of each cable's lower and upper end, in input order.
+    cable_ends: Vec<[usize; 2]>,
+    mass: MassTerms,
+}
+
+/// What the kinematic pass leaves for the body pass: one body's rotation and angle terms.
+#[derive(Clone, Copy, Default)]
+struct Frame {
+    rot: M3,
+    /// Body-frame angular velocity `E q̇_angles` (planar: unused).
+    omega_body: V3,
+    /// `(sin, cos)` of T and G (spatial) or of θ (planar, first pair).
+    trig: [f64; 4],
+}
+
+/// Per-evaluation work space, sized to the model (nothing beyond it is initialised).
+struct Scratch {
+    /// World position and velocity of every slot, `[x, y, z, ẋ, ẏ, ż]` (one load stream per
+    /// cable end).
+    kin: ArrayVec<[f64; 6], MAX_SLOTS>,
+    /// `R t` of the moving slots (lever arms about their body's origin).
+    rho: ArrayVec<V3, MAX_SLOTS>,
+    /// Cable force on each slot.
+    force: ArrayVec<V3, MAX_SLOTS>,
+    frames: ArrayVec<Frame, MAX_VERTEBRAE>,
+}
+
+impl Scratch {
+    fn new(kernel: &PhysicalKernel) -> Self {
+        let n = kernel.slot_node.len();
+        Self {
+            // The fixed vertebra's slots keep these positions (and zero velocity) for good.
+            kin: kernel
+                .slot_node
+                .iter()
+                .map(|t| [t[0], t[1], t[2], 0.0, 0.0, 0.0])
+                .collect(),
+            rho: (0..n).map(|_| [0.0; 3]).collect(),
+            force: (0..n).map(|_| [0.0; 3]).collect(),
+            frames: (0..kernel.n_bodies).map(|_| Frame::default()).collect(),
+        }
+    }
+}
+
+#[inline]
+fn mat_vec(a: &M3, t: &V3) -> V3 {
+    [
+        a[0][0] * t[0] + a[0][1] * t[1] + a[0][2] * t[2],
+        a[1][0] * t[0] + a[1][1] * t[1] + a[1][2] * t[2],
+        a[2][0] * t[0] + a[2][1] * t[1] + a[2][2] * t[2],
+    ]
+}
+
+#[inline]
+fn mat_t_vec(a: &M3, t: &V3) -> V3 {
+    [
+        a[0][0] * t[0] + a[1][0] * t[1] + a[2][0] * t[2],
+        a[0][1] * t[0] + a[1][1] * t[1] + a[2][1] * t[2],
+        a[0][2] * t[0] + a[1][2] * t[1] + a[2][2] * t[2],
+    ]
+}
+
+#[inline]
+fn cross(a: &V3, b: &V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline]
+fn sub(a: &V3, b: &V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// Inverse of a 3×3 matrix by its adjugate, or None if it is (numerically) singular
+/// relative to `scale³`.
+fn inverse(a: &M3, scale: f64) -> Option<M3> {
+    let cof = |i: usize, j: usize| {
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+        a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1]
+    };
+    let det = a[0][0] * cof(0, 0) + a[0][1] * cof(0, 1) + a[0][2] * cof(0, 2);
+    let well_posed = det.abs() > DEGENERATE_INERTIA * scale * scale * scale;
+    if !well_posed {
+        return None;
+    }
+    let mut inv = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            inv[i][j] = cof(j, i) / det;
+        }
+    }
+    Some(inv)
+}
+
+impl PhysicalKernel {
+    /// The kernel of a validated model, or None where the generic path must be used: a legacy
+    /// variant, the legacy staging, or a node table without well-posed rotational dynamics.
+    /// `nodes` are the body-frame nodes as 3-vectors (planar `(x, 0, z)`).
+    pub(crate) fn build(params: &SpineParams, nodes: &[V3]) -> Option<Self> {
+        if params.variant != Variant::Physical {
+            return None;
+        }
+        let rk4 = match params.integrator {
+            Integrator::Euler => false,
+            Integrator::Rk4 => true,
+            Integrator::LegacyStaging => return None,
+        };
+        let geometry = match params.model {
+            ModelKind::Spine2d => Geometry::Planar,
+            ModelKind::Spine3d => Geometry::Spatial,
+        };
+        let n = params.vertebrae;
+        let mut used = vec![[false; MAX_NODES]; n + 1];
+        for c in &params.cables {
+            used[c.lower.body][c.lower.node] = true;
+            used[c.upper.body][c.upper.node] = true;
+        }
+        let mut slot_of = vec![[usize::MAX; MAX_NODES]; n + 1];
+        let mut slot_node = Vec::new();
+        let mut body_slots = Vec::with_capacity(n + 1);
+        for b in 0..=n {
+            if b > 0 {
+                body_slots.push(slot_node.len());
+            }
+            for (j, t) in nodes.iter().enumerate() {
+                if used[b][j] {
+                    slot_of[b][j] = slot_node.len();
+                    slot_node.push(*t);
+                }
+            }
+        }
+        body_slots.push(slot_node.len());
+        let cable_ends = params
+            .cables
+            .iter()
+            .map(|c| [slot_of[c.lower.body][c.lower.node], slot_of[c.upper.body][c.upper.node]])
+            .collect();
+
+        let m = params.node_mass;
+        let total_mass = m * nodes.len() as f64;
+        let mut sum = [0.0; 3];
+        let mut second = [[0.0; 3]; 3];
+        for t in nodes {
+            for i in 0..3 {
+                sum[i] += t[i];
+                for j in 0..3 {
+                    second[i][j] += t[i] * t[j];
+                }
+            }
+        }
+        let first_moment = [m * sum[0], m * sum[1], m * sum[2]];
+        let decoupled = sum.iter().all(|&v| v == 0.0);
+        let trace = second[0][0] + second[1][1] + second[2][2];
+        let mut inertia = [[0.0; 3]; 3];
+        let mut inertia_com = [[0.0; 3]; 3];
+        let s2 =
+            first_moment[0] * first_moment[0] + first_moment[1] * first_moment[1] + first_moment[2] * first_moment[2];
+        for i in 0..3 {
+            for j in 0..3 {
+                let delta = if i == j { 1.0 } else { 0.0 };
+                inertia[i][j] = m * (delta * trace - second[i][j]);
+                inertia_com[i][j] = inertia[i][j] - (delta * s2 - first_moment[i] * first_moment[j]) / total_mass;
+            }
+        }
+        let (inv_inertia_com, inv_planar_inertia_com) = match geometry {
+            Geometry::Spatial => (inverse(&inertia_com, m * trace)?, 0.0),
+            Geometry::Planar => {
+                // Rotation about y: the inertia is Σ m (x² + z²), less M |c|² about the centre c.
+                let about_origin = m * (second[0][0] + second[2][2]);
+                let s_xz = first_moment[0] * first_moment[0] + first_moment[2] * first_moment[2];
+                let about_com = about_origin - s_xz / total_mass;
+                let well_posed = about_com > DEGENERATE_INERTIA * about_origin;
+                if !well_posed {
+                    return None;
+                }
+                ([[0.0; 3]; 3], 1.0 / about_com)
+            }
+        };
+        Some(Self {
+            geometry,
+            rk4,
+            step: params.internal_step,
+            n_bodies: n,
+            n_states: params.n_states(),
+            stiffness: params.stiffness,
+            damping: params.damping,
+            slot_node,
+            body_slots,
+            cable_ends,
+            mass: MassTerms {
+                inv_total_mass: 1.0 / total_mass,
+                first_moment,
+                decoupled,
+                inertia,
+                inv_inertia_com,
+                inv_planar_inertia_com,
+                gravity: params.gravity,
+            },
+        })
+    }
+
+    /// ẋ = f(x, u). `x`, `u` and `xdot` have the model's lengths (checked by the caller).
+    pub(crate) fn derivative(&self, x: &[f64], u: &[f64], xdot: &mut [f64]) {
+        let mut scratch = Scratch::new(self);
+        self.eval(x, u, xdot, &mut scratch);
+    }
+
+    /// Advance `x` by `n_steps` internal steps with `u` held: the same stage arithmetic as the
+    /// generic integrator.
+    pub(crate) fn integrate(&self, x: &mut [f64], u: &[f64], n_steps: usize) {
+        let ns = self.n_states;
+        let h = self.step;
+        let mut scratch = Scratch::new(self);
+        let mut k1: Stack<f64, MAX_STATES> = zeros(ns);
+        if !self.rk4 {
+            for _ in 0..n_steps {
+                self.eval(x, u, &mut k1, &mut scratch);
+                for i in 0..ns {
+                    x[i] += k1[i] * h;
+                }
+            }
+            return;
+        }
+        let mut k2: Stack<f64, MAX_STATES> = zeros(ns);
+        let mut k3: Stack<f64, MAX_STATES> = zeros(ns);
+        let mut k4: Stack<f64, MAX_STATES> = zeros(ns);
+        let mut stage: Stack<f64, MAX_STATES> = zeros(ns);
+        for _ in 0..n_steps {
+            self.eval(x, u, &mut k1, &mut scratch);
+            for i in 0..ns {
+                stage[i] = x[i] + k1[i] * (0.5 * h);
+            }
+            self.eval(&stage, u, &mut k2, &mut scratch);
+            for i in 0..ns {
+                stage[i] = x[i] + k2[i] * (0.5 * h);
+            }
+            self.eval(&stage, u, &mut k3, &mut scratch);
+            for i in 0..ns {
+                stage[i] = x[i] + k3[i] * h;
+            }
+            self.eval(&stage, u, &mut k4, &mut scratch);
+            for i in 0..ns {
+                x[i] += (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0);
+            }
+        }
+    }
+
+    #[inline]
+    fn eval(&self, x: &[f64], u: &[f64], xdot: &mut [f64], s: &mut Scratch) {
+        match self.geometry {
+            Geometry::Planar => {
+                self.planar_kinematics(x, s);
+                self.cable_forces::<true>(u, s);
+                self.planar_accelerations(x, xdot, s);
+            }
+            Geometry::Spatial => {
+                self.spatial_kinematics(x, s);
+                self.cable_forces::<false>(u, s);
+                self.spatial_accelerations(x, xdot, s);
+            }
+        }
+    }
+
+    /// Positions, velocities and lever arms of the moving slots; rotation terms per body.
+    fn spatial_kinematics(&self, x: &[f64], s: &mut Scratch) {
+        for b in 0..self.n_bodies {
+            // One bounds check per body instead of one per access.
+            let xb: &[f64; 12] = x[12 * b..12 * b + 12].try_into().expect("12 states per body");
+            let (st, ct) = sin_cos(xb[3]);
+            let (sg, cg) = sin_cos(xb[4]);
+            let (sp, cp) = sin_cos(xb[5]);
+            // Rot = R3(P) · (R2(G) · R1(T)), the inner product written out through its zeros.
+            let a0 = [cg, -(sg * st), sg * ct];
+            let a1 = [0.0, ct, st];
+            let a2 = [-sg, -(cg * st), cg * ct];
+            let mut rot = [[0.0; 3]; 3];
+            for j in 0..3 {
+                rot[0][j] = cp * a0[j] + sp * a1[j];
+                rot[1][j] = cp * a1[j] - sp * a0[j];
+                rot[2][j] = a2[j];
+            }
+            // ω_body = E q̇_angles; E's columns are the axial vectors of Rotᵀ ∂Rot/∂(T, G, P):
+            // (−1, 0, 0), (0, cos T, sin T), (sin G, sin T cos G, −cos T cos G).
+            let (td, gd, pd) = (xb[9], xb[10], xb[11]);
+            let omega_body = [sg * pd - td, ct * gd + (st * cg) * pd, st * gd - (ct * cg) * pd];
+            let omega = mat_vec(&rot, &omega_body);
+            let slots = self.body_slots[b]..self.body_slots[b + 1];
+            let rows = self.slot_node[slots.clone()]
+                .iter()
+                .zip(&mut s.rho[slots.clone()])
+                .zip(&mut s.kin[slots]);
+            for ((t, rho_out), kin) in rows {
+                let rho = mat_vec(&rot, t);
+                let w = cross(&omega, &rho);
+                *rho_out = rho;
+                *kin = [
+                    xb[0] + rho[0],
+                    xb[1] + rho[1],
+                    xb[2] + rho[2],
+                    xb[6] + w[0],
+                    xb[7] + w[1],
+                    xb[8] + w[2],
+                ];
+            }
+            let frame = &mut s.frames[b];
+            frame.rot = rot;
+            frame.omega_body = omega_body;
+            frame.trig = [st, ct, sg, cg];
+        }
+    }
+
+    /// The planar kinematics: `ρ = R(θ) t`, `v = ṗ + θ̇ (−ρ_z, ρ_x)`, in the x–z plane.
+    fn planar_kinematics(&self, x: &[f64], s: &mut Scratch) {
+        for b in 0..self.n_bodies {
+            let xb: &[f64; 6] = x[6 * b..6 * b + 6].try_into().expect("6 states per body");
+            let (sn, cs) = sin_cos(xb[2]);
+            let thd = xb[5];
+            let slots = self.body_slots[b]..self.body_slots[b + 1];
+            let rows = self.slot_node[slots.clone()]
+                .iter()
+                .zip(&mut s.rho[slots.clone()])
+                .zip(&mut s.kin[slots]);
+            for ((t, rho_out), kin) in rows {
+                let rho = [cs * t[0] - sn * t[2], 0.0, sn * t[0] + cs * t[2]];
+                *rho_out = rho;
+                *kin = [
+                    xb[0] + rho[0],
+                    0.0,
+                    xb[1] + rho[2],
+                    xb[3] - thd * rho[2],
+                    0.0,
+                    xb[4] + thd * rho[0],
+                ];
+            }
+            s.frames[b].trig = [sn, cs, 0.0, 0.0];
+        }
+    }
+
+    /// The physical cable law on every cable, forces accumulated on the slots:
+    /// `T = max(0, k (L − L0) + c L̇)` if `L > L0`, `−T d/L` on the upper end, `+T d/L` on the
+    /// lower one. A NaN stretch or tension is passed on (a diverging step must surface as a
+    /// non-finite state, never be hidden as a slack cable), as in the generic law.
+    /// `PLANAR` drops the y components, which are zero in the planar model (the sums are the
+    /// same bits: adding an exact zero changes nothing).
+    fn cable_forces<const PLANAR: bool>(&self, u: &[f64], s: &mut Scratch) {
+        for f in s.force.iter_mut() {
+            *f = [0.0; 3];
+        }
+        let (k, c) = (self.stiffness, self.damping);
+        for (&[lo, up], &rest) in self.cable_ends.iter().zip(u) {
+            let (el, eu) = (&s.kin[lo], &s.kin[up]);
+            let d = [eu[0] - el[0], eu[1] - el[1], eu[2] - el[2]];
+            let dv = [eu[3] - el[3], eu[4] - el[4], eu[5] - el[5]];
+            let len = if PLANAR {
+                (d[0] * d[0] + d[2] * d[2]).sqrt()
+            } else {
+                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+            };
+            let stretch = len - rest;
+            if stretch <= 0.0 {
+                continue;
+            }
+            let inv_len = 1.0 / len;
+            let rate = if PLANAR {
+                (d[0] * dv[0] + d[2] * dv[2]) * inv_len
+            } else {
+                (d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) * inv_len
+            };
+            let tension = stretch * k + rate * c;
+            if tension <= 0.0 {
+                continue;
+            }
+            let scale = tension * inv_len;
+            let f = [d[0] * scale, d[1] * scale, d[2] * scale];
+            let fu = &mut s.force[up];
+            fu[0] -= f[0];
+            fu[1] -= f[1];
+            fu[2] -= f[2];
+            let fl = &mut s.force[lo];
+            fl[0] += f[0];
+            fl[1] += f[1];
+            fl[2] += f[2];
+        }
+    }
+
+    /// Net force and torque about the origin of moving body b, world frame.
+    #[inline(always)]
+    fn body_load(&self, b: usize, s: &Scratch) -> (V3, V3) {
+        let mut f = [0.0; 3];
+        let mut tau = [0.0; 3];
+        let slots = self.body_slots[b]..self.body_slots[b + 1];
+        for (fs, rho) in s.force[slots.clone()].iter().zip(&s.rho[slots]) {
+            let t = cross(rho, fs);
+            for a in 0..3 {
+                f[a] += fs[a];
+                tau[a] += t[a];
+            }
+        }
+        (f, tau)
+    }
+
+    fn spatial_accelerations(&self, x: &[f64], xdot: &mut [f64], s: &Scratch) {
+        let mt = &self.mass;
+        let inv_m = mt.inv_total_mass;
+        for b in 0..self.n_bodies {
+            let xb: &[f64; 12] = x[12 * b..12 * b + 12].try_into().expect("12 states per body");
+            let out: &mut [f64; 12] = (&mut xdot[12 * b..12 * b + 12]).try_into().expect("12 states per body");
+            let (f, tau) = self.body_load(b, s);
+            let fr = &s.frames[b];
+            let tau_body = mat_t_vec(&fr.rot, &tau);
+            let w = &fr.omega_body;
+            let gyro = cross(w, &mat_vec(&mt.inertia, w));
+            let (alpha, pdd) = if mt.decoupled {
+                let alpha = mat_vec(&mt.inv_inertia_com, &sub(&tau_body, &gyro));
+                (alpha, [f[0] * inv_m, f[1] * inv_m, f[2] * inv_m - mt.gravity])
+            } else {
+                let sm = &mt.first_moment;
+                let centripetal = cross(w, &cross(w, sm));
+                let linear = sub(&mat_t_vec(&fr.rot, &f), &centripetal);
+                let coupling = cross(sm, &linear);
+                let rhs = [
+                    tau_body[0] - gyro[0] - coupling[0] * inv_m,
+                    tau_body[1] - gyro[1] - coupling[1] * inv_m,
+                    tau_body[2] - gyro[2] - coupling[2] * inv_m,
+                ];
+                let alpha = mat_vec(&mt.inv_inertia_com, &rhs);
+                let a_body = sub(&linear, &cross(&alpha, sm));
+                let a = mat_vec(&fr.rot, &[a_body[0] * inv_m, a_body[1] * inv_m, a_body[2] * inv_m]);
+                (alpha, [a[0], a[1], a[2] - mt.gravity])
+            };
+            // q̈_angles = E⁻¹ (α − Ė q̇_angles), E⁻¹ in closed form (det E = cos G).
+            let [st, ct, sg, cg] = fr.trig;
+            let (td, gd, pd) = (xb[9], xb[10], xb[11]);
+            let edot = [
+                (gd * cg) * pd,
+                -(st * td) * gd + (ct * cg) * (td * pd) - (st * sg) * (gd * pd),
+                (ct * td) * gd + (st * cg) * (td * pd) + (ct * sg) * (gd * pd),
+            ];
+            let y = sub(&alpha, &edot);
+            let p_acc = (st * y[1] - ct * y[2]) / cg;
+            let g_acc = ct * y[1] + st * y[2];
+            let t_acc = sg * p_acc - y[0];
+            out[..6].copy_from_slice(&xb[6..]);
+            out[6..9].copy_from_slice(&pdd);
+            out[9] = t_acc;
+            out[10] = g_acc;
+            out[11] = p_acc;
+        }
+    }
+
+    fn planar_accelerations(&self, x: &[f64], xdot: &mut [f64], s: &Scratch) {
+        let mt = &self.mass;
+        let inv_m = mt.inv_total_mass;
+        for b in 0..self.n_bodies {
+            let xb: &[f64; 6] = x[6 * b..6 * b + 6].try_into().expect("6 states per body");
+            let out: &mut [f64; 6] = (&mut xdot[6 * b..6 * b + 6]).try_into().expect("6 states per body");
+            let (f, tau) = self.body_load(b, s);
+            // The x–z plane's torque is the y component of ρ × F with the sign of θ (x toward z).
+            let tau = -tau[1];
+            let (fx, fz) = (f[0], f[2]);
+            let (th_acc, ax, az) = if mt.decoupled {
+                (tau * mt.inv_planar_inertia_com, fx * inv_m, fz * inv_m)
+            } else {
+                let [sn, cs, _, _] = s.frames[b].trig;
+                let sm = &mt.first_moment;
+                let (swx, swz) = (cs * sm[0] - sn * sm[2], sn * sm[0] + cs * sm[2]);
+                let th_acc = (tau - (swx * fz - swz * fx) * inv_m) * mt.inv_planar_inertia_com;
+                let thd2 = xb[5] * xb[5];
+                (
+                    th_acc,
+                    (fx + thd2 * swx + th_acc * swz) * inv_m,
+                    (fz + thd2 * swz - th_acc * swx) * inv_m,
+                )
+            };
+            out[..3].copy_from_slice(&xb[3..]);
+            out[3] = ax;
+            out[4] = az - mt.gravity;
+            out[5] = th_acc;
+        }
+    }
+}

@@ -1,0 +1,231 @@
+//! The specialised physical kernel against the generic, differentiable path: per evaluation
+//! and per step at random states and inputs (slack, taut and taut-but-compressing cables), and
+//! over 1 000 steps against the generic path's own rounding drift. Run with `--nocapture` to
+//! see the measured figures (README, "Performance of the core").
+
+use ultraspine_core::*;
+
+/// A small deterministic generator (SplitMix64): the test needs reproducible numbers, not
+/// statistical quality.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [−a, a].
+    fn sym(&mut self, a: f64) -> f64 {
+        a * (2.0 * self.next() - 1.0)
+    }
+}
+
+/// Norm-wise relative difference `max |a − b| / max |b|`.
+fn rel(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+/// The models the kernel must cover: 2D, 3D with n = 1, 3, 10, forward Euler, and a 3D node
+/// table whose centre is off the origin (first moment ≠ 0: the coupled equations).
+fn models() -> Vec<(String, SpineModel)> {
+    let mut out = Vec::new();
+    let mut add = |label: &str, p: SpineParams| out.push((label.to_owned(), SpineModel::new(p).unwrap()));
+    add("spine2d", SpineParams::spine2d());
+    add("spine3d n=1", SpineParams::spine3d(1));
+    add("spine3d n=3", SpineParams::spine3d(3));
+    add("spine3d n=10", SpineParams::spine3d(10));
+    add(
+        "spine2d euler",
+        SpineParams {
+            integrator: Integrator::Euler,
+            internal_step: 1e-4,
+            ..SpineParams::spine2d()
+        },
+    );
+    let mut coupled = SpineParams::spine3d(3);
+    coupled.nodes[0] = vec![0.01, -0.02, 0.03];
+    add("spine3d n=3 coupled", coupled);
+    let mut coupled2d = SpineParams::spine2d();
+    coupled2d.nodes[0] = vec![0.02, 0.01];
+    add("spine2d other nodes", coupled2d);
+    out
+}
+
+/// A random state near the rest pose (angles up to 0.3 rad, fast motions) and random rest
+/// lengths within ±8 % of the current cable lengths, so that slack and taut cables, and taut
+/// cables shortening fast enough to have no tension, all occur.
+fn random_case(model: &SpineModel, rng: &mut Rng) -> (Vec<f64>, Vec<f64>) {
+    let mut x = model.rest_state();
+    let d = model.dof();
+    for b in 0..model.n_bodies() {
+        let o = 2 * d * b;
+        let n_tr = if d == 3 { 2 } else { 3 };
+        for i in 0..d {
+            let (pos, vel) = if i < n_tr { (0.01, 0.5) } else { (0.3, 5.0) };
+            x[o + i] += rng.sym(pos);
+            x[o + d + i] = rng.sym(vel);
+        }
+    }
+    let mut lengths = vec![0.0; model.n_cables()];
+    model.cable_lengths(&x, &mut lengths);
+    let u = lengths.iter().map(|l| l * (1.0 + rng.sym(0.08))).collect();
+    (x, u)
+}
+
+/// (slack, pulling, taut without tension) cable counts at (x, u).
+fn cable_census(model: &SpineModel, x: &[f64], u: &[f64]) -> [usize; 3] {
+    let mut lengths = vec![0.0; model.n_cables()];
+    let mut tensions = vec![0.0; model.n_cables()];
+    model.cable_lengths(x, &mut lengths);
+    model.tensions(x, u, &mut tensions);
+    let mut census = [0; 3];
+    for c in 0..lengths.len() {
+        let slot = if lengths[c] <= u[c] {
+            0
+        } else if tensions[c] > 0.0 {
+            1
+        } else {
+            2
+        };
+        census[slot] += 1;
+    }
+    census
+}
+
+#[test]
+fn the_kernel_serves_the_physical_variant_and_the_generic_path_everything_else() {
+    for (label, model) in models() {
+        assert!(model.uses_kernel(), "{label}");
+    }
+    for p in [
+        SpineParams::tcst2018(),
+        SpineParams::acc2017(),
+        SpineParams {
+            integrator: Integrator::LegacyStaging,
+            ..SpineParams::spine3d(3)
+        },
+    ] {
+        assert!(!SpineModel::new(p).unwrap().uses_kernel());
+    }
+}
+
+#[test]
+fn kernel_derivative_and_step_agree_with_the_generic_path_to_1e_13_at_random_states() {
+    let mut rng = Rng(7);
+    for (label, model) in models() {
+        let ns = model.n_states();
+        let (mut worst_f, mut worst_step) = (0.0f64, 0.0f64);
+        let mut census = [0; 3];
+        for _ in 0..200 {
+            let (x, u) = random_case(&model, &mut rng);
+            let c = cable_census(&model, &x, &u);
+            for i in 0..3 {
+                census[i] += c[i];
+            }
+            let (mut fk, mut fg) = (vec![0.0; ns], vec![0.0; ns]);
+            model.derivative(&x, &u, &mut fk);
+            model.derivative_generic(&x, &u, &mut fg);
+            worst_f = worst_f.max(rel(&fk, &fg));
+            let (mut xk, mut xg) = (x.clone(), x.clone());
+            model.integrate(&mut xk, &u, 1);
+            model.integrate_generic(&mut xg, &u, 1);
+            worst_step = worst_step.max(rel(&xk, &xg));
+        }
+        eprintln!(
+            "{label}: ẋ {worst_f:.1e}, one step {worst_step:.1e} relative; cables slack / pulling / taut without \
+             tension: {census:?}"
+        );
+        assert!(
+            census.iter().all(|&n| n > 0),
+            "{label}: every cable regime must occur {census:?}"
+        );
+        assert!(worst_f <= 1e-13, "{label}: ẋ differs by {worst_f:e}");
+        assert!(worst_step <= 1e-13, "{label}: one step differs by {worst_step:e}");
+    }
+}
+
+/// A start state and the one-step map that advances it.
+type Trajectory<'a> = (Vec<f64>, &'a dyn Fn(&mut [f64]));
+
+/// Largest norm-wise relative distance between two trajectories of `steps` steps (one step
+/// per sample).
+fn trajectory_gap(steps: usize, (mut xa, step_a): Trajectory, (mut xb, step_b): Trajectory) -> f64 {
+    let mut worst = 0.0f64;
+    for _ in 0..steps {
+        step_a(&mut xa);
+        step_b(&mut xb);
+        worst = worst.max(rel(&xa, &xb));
+    }
+    worst
+}
+
+#[test]
+fn over_1000_steps_the_kernel_stays_within_the_generic_paths_own_rounding_drift() {
+    // The generic path's drift: the same generic trajectory from a state one ulp away in
+    // every component (what any change of operation order does to the first step). The
+    // kernel's trajectory must stay within a small multiple of it (a floor of 1e-14 covers
+    // models so damped that a 1-ulp perturbation dies out at once).
+    let mut rng = Rng(11);
+    for (label, model) in models() {
+        let x0 = model.rest_state();
+        let u0 = model
+            .inverse_statics(&x0, &StaticsOptions::default())
+            .unwrap()
+            .rest_lengths;
+        let mut x = x0.clone();
+        let d = model.dof();
+        for b in 0..model.n_bodies() {
+            for i in 0..d {
+                x[2 * d * b + d + i] = rng.sym(if i < d / 2 { 0.05 } else { 0.5 });
+            }
+        }
+        let u: Vec<f64> = u0.iter().map(|r| r * (1.0 + rng.sym(0.01))).collect();
+        let generic = |s: &mut [f64]| model.integrate_generic(s, &u, 1);
+        let kernel = |s: &mut [f64]| model.integrate(s, &u, 1);
+        let nudged: Vec<f64> = x.iter().map(|v| v.next_up()).collect();
+        let drift = trajectory_gap(1000, (nudged, &generic), (x.clone(), &generic));
+        let gap = trajectory_gap(1000, (x.clone(), &kernel), (x.clone(), &generic));
+        eprintln!("{label}: 1000 steps, kernel vs generic {gap:.1e}; generic 1-ulp drift {drift:.1e}");
+        assert!(gap <= 10.0 * drift.max(1e-15), "{label}: gap {gap:e}, drift {drift:e}");
+    }
+}
+
+#[test]
+fn every_face_steps_the_same_numbers_as_the_kernel_bit_for_bit() {
+    // Spine (what the env, FMUs, controllers and benchmark step) against the model's integrate.
+    for (label, model) in models() {
+        let p = model.params().clone();
+        let u = model
+            .inverse_statics(&model.rest_state(), &StaticsOptions::default())
+            .unwrap()
+            .rest_lengths;
+        let mut x0 = model.rest_state();
+        x0[0] += 1e-3;
+        let mut spine = Spine::with_state(p.clone(), &x0).unwrap();
+        for _ in 0..5 {
+            spine.control_step(&u).unwrap();
+        }
+        let mut x = x0.clone();
+        model.integrate(&mut x, &u, 5 * p.control_substeps as usize);
+        assert_eq!(spine.state(), &x[..], "{label}");
+        let mut xd = vec![0.0; model.n_states()];
+        model.derivative(&x, &u, &mut xd);
+        assert_eq!(spine.derivative(&u).unwrap(), xd, "{label}");
+    }
+}
+
+#[test]
+fn a_diverging_state_surfaces_as_non_finite_in_the_kernel_too() {
+    let model = SpineModel::new(SpineParams::spine3d(3)).unwrap();
+    let mut x = model.rest_state();
+    x[0] = f64::NAN;
+    let u = model.params().nominal_rest_lengths();
+    let mut xd = vec![0.0; model.n_states()];
+    model.derivative(&x, &u, &mut xd);
+    assert!(xd[6].is_nan());
+}
