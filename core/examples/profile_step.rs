@@ -1,4 +1,6 @@
-//! Run many RK4 steps (for profilers): `cargo run --release -p ultraspine-core --example profile_step -- 2d|3d N`.
+//! Run many RK4 steps (for profilers):
+//! `cargo run --release -p ultraspine-core --example profile_step -- 2d|3d N [generic]`
+//! (`generic`: the generic, differentiable path instead of the specialised kernel).
 use ultraspine_core::*;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -8,6 +10,7 @@ fn main() {
         SpineParams::spine2d()
     };
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let generic = args.get(3).map(String::as_str) == Some("generic");
     let model = SpineModel::new(params).unwrap();
     let u = model
         .inverse_statics(&model.rest_state(), &StaticsOptions::default())
@@ -16,7 +19,11 @@ fn main() {
     let mut x = model.rest_state();
     x[0] += 1e-3;
     let t = std::time::Instant::now();
-    model.integrate(&mut x, &u, n);
+    if generic {
+        model.integrate_generic(&mut x, &u, n);
+    } else {
+        model.integrate(&mut x, &u, n);
+    }
     let dt = t.elapsed().as_secs_f64();
     println!("{n} steps in {dt:.3} s: {:.0} steps/s (x0 = {})", n as f64 / dt, x[0]);
 }
