@@ -1,5 +1,7 @@
-//! Exact Jacobians by forward-mode automatic differentiation through the same generic code
-//! that simulates (so they are exact for every variant and integrator, quirks included).
+//! Exact Jacobians by forward-mode automatic differentiation through the generic model code
+//! (so they are exact for every variant and integrator, quirks included). The physical
+//! variant simulates on the specialised kernel, which computes the same equations in another
+//! operation order; the derivatives are the generic code's, the value the kernel's.
 
 use nalgebra::DMatrix;
 

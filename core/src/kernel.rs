@@ -301,6 +301,8 @@ impl PhysicalKernel {
 
     /// ẋ = f(x, u). `x`, `u` and `xdot` have the model's lengths (checked by the caller).
     pub(crate) fn derivative(&self, x: &[f64], u: &[f64], xdot: &mut [f64]) {
+        self.check_lengths(x, u);
+        assert!(xdot.len() >= self.n_states, "ẋ buffer shorter than the state");
         let mut scratch = Scratch::new(self);
         self.eval(x, u, xdot, &mut scratch);
     }
@@ -308,15 +310,20 @@ impl PhysicalKernel {
     /// Advance `x` by `n_steps` internal steps with `u` held: the same stage arithmetic as the
     /// generic integrator.
     pub(crate) fn integrate(&self, x: &mut [f64], u: &[f64], n_steps: usize) {
+        self.check_lengths(x, u);
         let ns = self.n_states;
+        let x = &mut x[..ns];
         let h = self.step;
+        let (half_h, sixth_h) = (0.5 * h, h / 6.0);
         let mut scratch = Scratch::new(self);
+        // Stage loops as zipped iterators over equal-length slices: no per-element bounds
+        // checks, same operations in the same order as the generic integrator.
         let mut k1: Stack<f64, MAX_STATES> = zeros(ns);
         if !self.rk4 {
             for _ in 0..n_steps {
                 self.eval(x, u, &mut k1, &mut scratch);
-                for i in 0..ns {
-                    x[i] += k1[i] * h;
+                for (xi, &d) in x.iter_mut().zip(k1.iter()) {
+                    *xi += d * h;
                 }
             }
             return;
@@ -325,24 +332,31 @@ impl PhysicalKernel {
         let mut k3: Stack<f64, MAX_STATES> = zeros(ns);
         let mut k4: Stack<f64, MAX_STATES> = zeros(ns);
         let mut stage: Stack<f64, MAX_STATES> = zeros(ns);
+        let advance = |stage: &mut [f64], x: &[f64], k: &[f64], dt: f64| {
+            for ((si, &xi), &ki) in stage.iter_mut().zip(x).zip(k) {
+                *si = xi + ki * dt;
+            }
+        };
         for _ in 0..n_steps {
             self.eval(x, u, &mut k1, &mut scratch);
-            for i in 0..ns {
-                stage[i] = x[i] + k1[i] * (0.5 * h);
-            }
+            advance(&mut stage, x, &k1, half_h);
             self.eval(&stage, u, &mut k2, &mut scratch);
-            for i in 0..ns {
-                stage[i] = x[i] + k2[i] * (0.5 * h);
-            }
+            advance(&mut stage, x, &k2, half_h);
             self.eval(&stage, u, &mut k3, &mut scratch);
-            for i in 0..ns {
-                stage[i] = x[i] + k3[i] * h;
-            }
+            advance(&mut stage, x, &k3, h);
             self.eval(&stage, u, &mut k4, &mut scratch);
-            for i in 0..ns {
-                x[i] += (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0);
+            for ((((xi, &a), &b), &c), &d) in x.iter_mut().zip(k1.iter()).zip(k2.iter()).zip(k3.iter()).zip(k4.iter()) {
+                *xi += (a + (b + c) * 2.0 + d) * sixth_h;
             }
         }
+    }
+
+    /// A too-short vector is a caller's bug: fail loudly, as the generic path's indexing does,
+    /// rather than let the cable loop (which zips cables with rest lengths) drop cables.
+    /// Longer vectors are read up to the model's lengths, as the generic path reads them.
+    fn check_lengths(&self, x: &[f64], u: &[f64]) {
+        assert!(x.len() >= self.n_states, "state shorter than the model's");
+        assert!(u.len() >= self.cable_ends.len(), "fewer rest lengths than cables");
     }
 
     #[inline]

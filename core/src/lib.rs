@@ -10,7 +10,10 @@
 //!   motion generic over [`Real`]. [`Spine`]: model + state + clock + disturbance.
 //! * Variants ([`Variant`]): `physical` (default) and the legacy `tcst2018` (2D) and
 //!   `acc2017` (3D) that reproduce the original MATLAB code exactly.
-//! * Integrators ([`Integrator`]): forward Euler, classical RK4, the original staging.
+//! * Integrators ([`Integrator`]): forward Euler, classical RK4, the original staging. Plain
+//!   `f64` simulation of the physical variant with Euler or RK4 runs on a specialised kernel
+//!   built once per model ([`SpineModel::uses_kernel`]); everything else, and every dual-number
+//!   evaluation, on the generic code ([`SpineModel::integrate_generic`]).
 //! * Exact Jacobians of the continuous and discrete dynamics ([`Linearization`]) by
 //!   forward-mode automatic differentiation ([`Dual`]).
 //! * Inverse statics on clarabel ([`SpineModel::inverse_statics`]), bending references
