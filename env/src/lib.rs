@@ -17,6 +17,7 @@
 //! Every core error becomes a Python exception in one place (`errors::to_py`); nothing
 //! here panics across the FFI boundary.
 
+mod batch;
 mod bench;
 mod bend;
 mod errors;
@@ -35,6 +36,7 @@ use pyo3::types::PyDict;
 use serde::{Deserialize, Serialize};
 use ultraspine_core::{Spine, SpineParams, StaticsOptions, Task, TaskName};
 
+use batch::Workers;
 use bend::{BendTask, Setup, Snapshot, StepReport};
 use errors::{options_to_py, to_py, value_error};
 use options::EnvOptions;
@@ -550,30 +552,56 @@ impl PyBendTask {
     }
 }
 
-/// N bending episodes stepped together in Rust (the native vector environment's core).
-/// Truncation after `max_episode_steps` is counted here; the autoreset is driven from Python.
+/// N bending episodes stepped together in Rust (the native vector environment's core), large
+/// batches split across cores ([`batch`]). Truncation after `max_episode_steps` is counted
+/// here; the autoreset is driven from Python.
 #[pyclass(name = "BendTaskBatch", module = "ultraspine._core")]
 pub struct PyBendTaskBatch {
     envs: Vec<BendTask>,
     max_episode_steps: Option<u64>,
+    workers: Workers,
+}
+
+/// The workers of a batch of `setup`'s environments on `num_threads` threads (see
+/// [`Workers::new`]).
+fn batch_workers(setup: &Setup, num_threads: Option<isize>) -> PyResult<Workers> {
+    let work = setup.task.params.control_substeps as usize * setup.n_states;
+    Workers::new(num_threads, work).map_err(value_error)
 }
 
 #[pymethods]
 impl PyBendTaskBatch {
-    /// `BendTaskBatch(num_envs, max_episode_steps, model, options="{}")`, the options as for
-    /// `BendTask`.
+    /// `BendTaskBatch(num_envs, max_episode_steps, model, options="{}", num_threads=None)`,
+    /// the options as for `BendTask`. `num_threads`: None steps large batches on rayon's
+    /// global pool (one thread per core, or `RAYON_NUM_THREADS`), 1 on the calling thread
+    /// only, n on a pool of n threads of the batch's own. The results are the same bits
+    /// whatever the thread count.
     #[new]
-    #[pyo3(signature = (num_envs, max_episode_steps, model, options = "{}"))]
-    fn new(num_envs: usize, max_episode_steps: Option<u64>, model: &str, options: &str) -> PyResult<Self> {
+    #[pyo3(signature = (num_envs, max_episode_steps, model, options = "{}", num_threads = None))]
+    fn new(
+        num_envs: usize,
+        max_episode_steps: Option<u64>,
+        model: &str,
+        options: &str,
+        num_threads: Option<isize>,
+    ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(value_error("num_envs must be at least 1"));
         }
         let setup = setup_from_options(model, options)?;
+        let workers = batch_workers(&setup, num_threads)?;
         let first = BendTask::new(setup).map_err(to_py)?;
         Ok(Self {
             envs: vec![first; num_envs],
             max_episode_steps,
+            workers,
         })
+    }
+
+    /// The thread count asked for at construction (None: rayon's global pool).
+    #[getter]
+    fn num_threads(&self) -> Option<usize> {
+        self.workers.requested()
     }
 
     /// Number of environments.
@@ -696,17 +724,14 @@ impl PyBendTaskBatch {
             BendTask::check_action(&flat[i * m..(i + 1) * m]).map_err(|b| bad_action(b.index, b.value, Some(i)))?;
         }
         let limit = self.max_episode_steps;
-        let envs = &mut self.envs;
+        let (envs, workers) = (&mut self.envs, &self.workers);
         let out = py.detach(move || {
             let mut o = BatchOut::new(n, d);
-            for (i, e) in envs.iter_mut().enumerate() {
-                if !skip[i] {
-                    let r = e.step(&flat[i * m..(i + 1) * m]);
-                    let trunc = limit.is_some_and(|l| e.elapsed() >= l);
-                    e.set_done(r.terminated || trunc);
-                    o.record(i, &r, trunc);
+            let outcomes = workers.step(envs, &flat, m, &skip, limit, &mut o.obs, d);
+            for (i, outcome) in outcomes.iter().enumerate() {
+                if let Some((r, truncated)) = outcome {
+                    o.record(i, r, *truncated);
                 }
-                e.observe(&mut o.obs[i * d..(i + 1) * d]);
             }
             o
         });
@@ -739,6 +764,7 @@ impl PyBendTaskBatch {
     fn to_json(&self) -> PyResult<String> {
         let s = BatchSnapshot {
             max_episode_steps: self.max_episode_steps,
+            num_threads: self.workers.requested(),
             envs: self.envs.iter().map(BendTask::snapshot).collect(),
         };
         serde_json::to_string(&s).map_err(|e| value_error(e.to_string()))
@@ -757,9 +783,11 @@ impl PyBendTaskBatch {
         if envs.is_empty() {
             return Err(value_error("empty batch snapshot"));
         }
+        let workers = batch_workers(envs[0].setup(), s.num_threads.map(|n| n as isize))?;
         Ok(Self {
             envs,
             max_episode_steps: s.max_episode_steps,
+            workers,
         })
     }
 }
@@ -767,6 +795,9 @@ impl PyBendTaskBatch {
 #[derive(Serialize, Deserialize)]
 struct BatchSnapshot {
     max_episode_steps: Option<u64>,
+    /// Absent in snapshots from before threads could be chosen: the global pool.
+    #[serde(default)]
+    num_threads: Option<usize>,
     envs: Vec<Snapshot>,
 }
 

@@ -6,6 +6,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import DummyVecEnv
 from ultraspine.envs import BendVectorEnv
+from ultraspine.envs.vector import INFO_KEYS
 from ultraspine.sb3 import SB3VecEnv
 
 N = 3
@@ -49,6 +50,39 @@ def test_vector_equals_sequential_envs_step_for_step(env_id, kwargs):
             pending[i] = t or tr
             resets += pending[i]
     assert resets >= 2 * N
+
+
+# Enough sub-environments that the batch is split into several runs (env/src/batch.rs sizes a
+# run by the work per environment: 2D runs of 64, 3D n = 3 runs of 2), noise on, actions wide
+# enough to clip and terminate, and a time limit: every per-environment path runs on threads.
+@pytest.mark.parametrize(("env_id", "num_envs"), [("ultraspine/Bend2D-v0", 320), ("ultraspine/Bend3D-v0", 9)])
+def test_batch_result_does_not_depend_on_the_thread_count(env_id, num_envs):
+    kwargs = {"noise": True, "reset_noise_scale": 1e-3}
+    runs = {}
+    for threads in (1, 2, 3, None):
+        venv = gym.make_vec(env_id, num_envs=num_envs, max_episode_steps=LIMIT, num_threads=threads, **kwargs)
+        assert venv.unwrapped._batch.num_threads == threads
+        rng = np.random.default_rng(0)
+        obs, _ = venv.reset(seed=11)
+        out = [obs.tobytes()]
+        for _ in range(LIMIT + 5):
+            actions = rng.uniform(-1.5, 1.5, size=venv.action_space.shape).astype(np.float32)
+            obs, rewards, term, trunc, infos = venv.step(actions)
+            out += [obs.tobytes(), rewards.tobytes(), term.tobytes(), trunc.tobytes()]
+            out += [infos[k].tobytes() for k in INFO_KEYS]
+        runs[threads] = out
+        venv.close()
+    assert runs[2] == runs[1] and runs[3] == runs[1] and runs[None] == runs[1]
+
+
+def test_num_threads_is_checked_and_pickled():
+    import pickle
+
+    for bad in (0, -2):
+        with pytest.raises(ValueError, match="num_threads must be at least 1"):
+            gym.make_vec("ultraspine/Bend2D-v0", num_envs=2, num_threads=bad)
+    venv = gym.make_vec("ultraspine/Bend2D-v0", num_envs=2, num_threads=2)
+    assert pickle.loads(pickle.dumps(venv)).unwrapped._batch.num_threads == 2
 
 
 def test_reset_mask_and_seed_list():

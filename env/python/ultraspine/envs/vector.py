@@ -40,6 +40,11 @@ class BendVectorEnv(VectorEnv):
     resets only the masked sub-environments. Truncation happens after ``max_episode_steps``
     (passed by ``make_vec`` from the registration; ``None`` = never).
 
+    ``num_threads`` chooses who steps a large batch: ``None`` (default) rayon's global pool,
+    one thread per core (or ``RAYON_NUM_THREADS``); ``1`` the calling thread only; ``n`` a
+    pool of ``n`` threads of this env's own. The results are the same bits for every choice;
+    batches too small to gain from splitting stay on the calling thread.
+
     ``infos`` is a dict of arrays (one entry per key of the single env's step info, except the
     string ``termination_reason``, which is the integer ``termination_code`` indexing
     :data:`TERMINATION_REASONS`) with the usual ``_key`` masks.
@@ -57,12 +62,14 @@ class BendVectorEnv(VectorEnv):
         width: int,
         height: int,
         kwargs: dict[str, Any],
+        num_threads: int | None = None,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         limit = None if max_episode_steps is None or max_episode_steps < 0 else int(max_episode_steps)
         options = options_json(kwargs, vertebrae if self._model == "3d" else None)
-        self._batch = _core.BendTaskBatch(int(num_envs), limit, self._model, options)
+        threads = None if num_threads is None else int(num_threads)
+        self._batch = _core.BendTaskBatch(int(num_envs), limit, self._model, options, threads)
         kw = {**DEFAULTS, **kwargs}
         info = self._batch.info()
         self.num_envs = int(num_envs)
@@ -179,9 +186,10 @@ class Bend2DVectorEnv(BendVectorEnv):
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
+        num_threads: int | None = None,
         **kwargs,
     ):
-        super().__init__(num_envs, 1, max_episode_steps, render_mode, width, height, kwargs)
+        super().__init__(num_envs, 1, max_episode_steps, render_mode, width, height, kwargs, num_threads)
 
 
 class Bend3DVectorEnv(BendVectorEnv):
@@ -197,9 +205,10 @@ class Bend3DVectorEnv(BendVectorEnv):
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
+        num_threads: int | None = None,
         **kwargs,
     ):
-        super().__init__(num_envs, vertebrae, max_episode_steps, render_mode, width, height, kwargs)
+        super().__init__(num_envs, vertebrae, max_episode_steps, render_mode, width, height, kwargs, num_threads)
 
 
 __all__ = ["BendVectorEnv", "Bend2DVectorEnv", "Bend3DVectorEnv", "TERMINATION_REASONS", "INFO_KEYS"]

@@ -1,0 +1,160 @@
+//! The native vector environment's batch step on several cores.
+//!
+//! Every sub-environment owns its spine, its noise generator and its episode counters, and its
+//! step reads nothing of the others'. So a batch is cut into contiguous runs of environments
+//! that rayon's workers step; each environment does the same operations in the same order
+//! whichever thread runs it, so the result does not depend on the number of threads (tested
+//! bit for bit in `env/tests/test_vector.py`).
+//!
+//! Handing work to another thread costs microseconds, more than a 2D control step. A batch is
+//! therefore split only into runs of at least [`MIN_RUN_WORK`] units of work (internal steps
+//! times state length per environment), and one too small to be split at all stays on the
+//! calling thread.
+
+use rayon::prelude::*;
+
+use crate::bend::{BendTask, StepReport};
+
+/// Work (internal steps × state length, summed over environments) below which a run of
+/// environments is not worth a thread hand-off: a few tens of microseconds of stepping.
+/// Measured (`env/bench/bench_env.py`, 2 cores): Bend2D (1 × 6 per environment) gains from
+/// runs of 64 environments and loses below about 16; Bend3D n = 3 (10 × 36) from a single one.
+pub const MIN_RUN_WORK: usize = 384;
+
+/// Which threads step a batch.
+#[derive(Debug)]
+enum Threads {
+    /// Only the calling thread.
+    Caller,
+    /// Rayon's global pool: one thread per core, or `RAYON_NUM_THREADS`.
+    Global,
+    /// A pool of the batch's own.
+    Own(rayon::ThreadPool),
+}
+
+/// How a batch is stepped: on which threads, and in runs of at least how many environments.
+#[derive(Debug)]
+pub struct Workers {
+    threads: Threads,
+    /// What the batch was asked for (`None`: the global pool), kept for snapshots.
+    requested: Option<usize>,
+    /// Fewest environments per run.
+    min_run: usize,
+}
+
+/// One environment's step outcome: its report and whether it was truncated, or None if it
+/// was skipped.
+pub type Outcome = Option<(StepReport, bool)>;
+
+/// One environment's share of a batch step, as the zipped iterators yield it: the
+/// environment and its observation row, its action row and whether it is skipped.
+type Lane<'a> = ((&'a mut BendTask, &'a mut [f32]), (&'a [f32], &'a bool));
+
+impl Workers {
+    /// `num_threads`: None for rayon's global pool, 1 for the calling thread only, n for a
+    /// pool of n threads owned by the batch. `work_per_env` is one environment's internal
+    /// steps per control step times its state length.
+    /// Signed so that a negative count from Python is this error, not an overflow.
+    pub fn new(num_threads: Option<isize>, work_per_env: usize) -> Result<Self, String> {
+        let num_threads = match num_threads.map(usize::try_from) {
+            None => None,
+            Some(Ok(n)) if n >= 1 => Some(n),
+            Some(_) => {
+                return Err(format!(
+                    "num_threads must be at least 1 (or None for one per core), got {}",
+                    num_threads.unwrap_or_default()
+                ));
+            }
+        };
+        let threads = match num_threads {
+            None => Threads::Global,
+            Some(1) => Threads::Caller,
+            Some(n) => Threads::Own(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .thread_name(|i| format!("ultraspine-batch-{i}"))
+                    .build()
+                    .map_err(|e| format!("cannot start {n} threads: {e}"))?,
+            ),
+        };
+        Ok(Self {
+            threads,
+            requested: num_threads,
+            min_run: MIN_RUN_WORK.div_ceil(work_per_env.max(1)),
+        })
+    }
+
+    /// The thread count the batch was built with (None: the global pool).
+    pub fn requested(&self) -> Option<usize> {
+        self.requested
+    }
+
+    /// Step every environment not in `skip` with its row of `actions` (`m` per environment),
+    /// mark it done when it terminated or reached `limit` steps, and write every
+    /// environment's observation into its row of `obs` (`d` per environment).
+    pub fn step(
+        &self,
+        envs: &mut [BendTask],
+        actions: &[f32],
+        m: usize,
+        skip: &[bool],
+        limit: Option<u64>,
+        obs: &mut [f32],
+        d: usize,
+    ) -> Vec<Outcome> {
+        let one = |((e, obs), (a, &skip)): Lane<'_>| {
+            let outcome = (!skip).then(|| {
+                let r = e.step(a);
+                let truncated = limit.is_some_and(|l| e.elapsed() >= l);
+                e.set_done(r.terminated || truncated);
+                (r, truncated)
+            });
+            e.observe(obs);
+            outcome
+        };
+        let pool = match &self.threads {
+            Threads::Own(pool) => Some(pool),
+            Threads::Global => None,
+            Threads::Caller => {
+                return sequential(envs, actions, m, skip, obs, d, one);
+            }
+        };
+        let threads = pool.map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+        if threads < 2 || envs.len() < 2 * self.min_run {
+            return sequential(envs, actions, m, skip, obs, d, one);
+        }
+        let min_run = self.min_run;
+        let mut run = move || {
+            envs.par_iter_mut()
+                .zip(obs.par_chunks_mut(d))
+                .zip(actions.par_chunks(m).zip(skip.par_iter()))
+                .with_min_len(min_run)
+                .map(one)
+                .collect()
+        };
+        match pool {
+            Some(p) => p.install(run),
+            None => run(),
+        }
+    }
+}
+
+/// The batch on the calling thread, in order.
+fn sequential<F>(
+    envs: &mut [BendTask],
+    actions: &[f32],
+    m: usize,
+    skip: &[bool],
+    obs: &mut [f32],
+    d: usize,
+    one: F,
+) -> Vec<Outcome>
+where
+    F: Fn(Lane<'_>) -> Outcome,
+{
+    envs.iter_mut()
+        .zip(obs.chunks_mut(d))
+        .zip(actions.chunks(m).zip(skip))
+        .map(one)
+        .collect()
+}
