@@ -6,20 +6,25 @@
 //! whichever thread runs it, so the result does not depend on the number of threads (tested
 //! bit for bit in `env/tests/test_vector.py`).
 //!
-//! Handing work to another thread costs microseconds, more than a 2D control step. A batch is
-//! therefore split only into runs of at least [`MIN_RUN_WORK`] units of work (internal steps
-//! times state length per environment), and one too small to be split at all stays on the
-//! calling thread.
+//! Handing work to another thread costs microseconds (about 15 µs per call measured on a
+//! busy 2-core machine), as much as a dozen 2D control steps. A batch is therefore split only
+//! into runs of at least [`MIN_RUN_WORK`] units of work, about 100 µs of stepping, and a batch
+//! too small for two such runs stays on the calling thread.
 
 use rayon::prelude::*;
 
 use crate::bend::{BendTask, StepReport};
 
-/// Work (internal steps × state length, summed over environments) below which a run of
-/// environments is not worth a thread hand-off: a few tens of microseconds of stepping.
-/// Measured (`env/bench/bench_env.py`, 2 cores): Bend2D (1 × 6 per environment) gains from
-/// runs of 64 environments and loses below about 16; Bend3D n = 3 (10 × 36) from a single one.
-pub const MIN_RUN_WORK: usize = 384;
+/// The least work in one run of environments, in units of one internal step of one state
+/// entry (≈ 0.06 µs). Measured per environment and control step (`BendTaskBatch.step`, one
+/// thread): Bend2D (1 internal step × 6 states) 1.3 µs, Bend3D n = 3 (10 × 36) 22 µs, i.e.
+/// about 0.06 µs per unit plus [`FIXED_WORK_PER_ENV`] units of action mapping, reward,
+/// observation and collision test. 1600 units: runs of 73 environments in 2D, 5 in 3D n = 3.
+pub const MIN_RUN_WORK: usize = 1600;
+
+/// The part of one environment's control step that does not scale with the model, in the
+/// units of [`MIN_RUN_WORK`].
+pub const FIXED_WORK_PER_ENV: usize = 16;
 
 /// Which threads step a batch.
 #[derive(Debug)]
@@ -80,7 +85,7 @@ impl Workers {
         Ok(Self {
             threads,
             requested: num_threads,
-            min_run: MIN_RUN_WORK.div_ceil(work_per_env.max(1)),
+            min_run: MIN_RUN_WORK.div_ceil(work_per_env + FIXED_WORK_PER_ENV),
         })
     }
 

@@ -623,7 +623,9 @@ impl BendTask {
     /// One control step. The action must be finite and of the right length (checked by the
     /// caller with [`BendTask::check_action`]); out-of-range entries are clipped and counted.
     pub fn step(&mut self, action: &[f32]) -> StepReport {
-        let setup = self.setup.clone();
+        // A borrow, not an Arc clone: every environment of a batch shares this Arc, and its
+        // reference count is one cache line that parallel batch threads would fight over.
+        let setup = &*self.setup;
         let cfg = &setup.config;
         let m = setup.n_cables;
         let mut u = [0.0f64; ultraspine_core::MAX_CABLES];

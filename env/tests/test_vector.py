@@ -53,9 +53,9 @@ def test_vector_equals_sequential_envs_step_for_step(env_id, kwargs):
 
 
 # Enough sub-environments that the batch is split into several runs (env/src/batch.rs sizes a
-# run by the work per environment: 2D runs of 64, 3D n = 3 runs of 2), noise on, actions wide
+# run by the work per environment: at least 73 in 2D, 5 in 3D n = 3), noise on, actions wide
 # enough to clip and terminate, and a time limit: every per-environment path runs on threads.
-@pytest.mark.parametrize(("env_id", "num_envs"), [("ultraspine/Bend2D-v0", 320), ("ultraspine/Bend3D-v0", 9)])
+@pytest.mark.parametrize(("env_id", "num_envs"), [("ultraspine/Bend2D-v0", 320), ("ultraspine/Bend3D-v0", 12)])
 def test_batch_result_does_not_depend_on_the_thread_count(env_id, num_envs):
     kwargs = {"noise": True, "reset_noise_scale": 1e-3}
     runs = {}
