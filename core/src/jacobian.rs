@@ -1,5 +1,7 @@
-//! Exact Jacobians by forward-mode automatic differentiation through the same generic code
-//! that simulates (so they are exact for every variant and integrator, quirks included).
+//! Exact Jacobians by forward-mode automatic differentiation through the generic model code
+//! (so they are exact for every variant and integrator, quirks included). The physical
+//! variant simulates on the specialised kernel, which computes the same equations in another
+//! operation order; the derivatives are the generic code's, the value the kernel's.
 
 use nalgebra::DMatrix;
 
@@ -94,6 +96,17 @@ impl SpineModel {
                 }
             }
             first += W;
+        }
+        if self.uses_kernel() {
+            // The dual numbers ran the generic code; the value a caller compares with the plant
+            // (an MPC's affine offset) must be the kernel's, which the plant steps with.
+            match map {
+                Map::Continuous => self.derivative(x, u, &mut value),
+                Map::Discrete(n) => {
+                    value.copy_from_slice(x);
+                    self.integrate(&mut value, u, *n);
+                }
+            }
         }
         Linearization { value, a, b }
     }
