@@ -477,6 +477,162 @@ impl Extras {
     }
 }
 
+/// What every block of the smoothing MPC's QP is built from, at control step `t`.
+struct QpContext<'a> {
+    cfg: &'a SmoothingMpcConfig,
+    core: &'a MpcCore,
+    x0: &'a [f64],
+    task: &'a Task,
+    t: usize,
+    /// The largest power-law weight over the horizon: every weight is divided by it.
+    big: f64,
+    extras: Extras,
+}
+
+impl QpContext<'_> {
+    /// The positions (true) and angles (false) of vertebra `b` the cost tracks.
+    fn tracked(&self, b: usize) -> impl Iterator<Item = (usize, bool)> + use<> {
+        let ix = self.core.index;
+        ix.positions(b)
+            .map(|i| (i, true))
+            .chain(ix.angles(b).map(|i| (i, false)))
+    }
+
+    /// The power-law tracking and smoothing cost, the slack prices and the input terms.
+    fn push_cost(&self, asm: &mut Assembly) {
+        let (cfg, core, x0, task, t, big, e) =
+            (self.cfg, self.core, self.x0, self.task, self.t, self.big, &self.extras);
+        let (l, ix, s) = (core.layout, core.index, cfg.cost_scale);
+        for k in 1..=l.n {
+            let kp = i32::try_from(k).unwrap_or(i32::MAX);
+            // Stages past the reference's end weigh nothing with `shrink_at_end`.
+            let live = if cfg.shrink_at_end && t + k >= task.reference().len() {
+                0.0
+            } else {
+                1.0
+            };
+            let norm = |w: f64| live * (w.powi(kp) / big).max(cfg.weight_floor);
+            let wp = norm(cfg.position_weight);
+            let wa = norm(cfg.angle_weight);
+            let wc = s * norm(cfg.state_change_weight);
+            let r = task.reference().state(t + k);
+            for b in 0..ix.vertebrae() {
+                for (i, is_pos) in self.tracked(b) {
+                    let w = s * if is_pos { wp } else { wa };
+                    let xi = l.x(k, i);
+                    asm.p_entry(xi, xi, 2.0 * w);
+                    asm.q[xi] += -2.0 * w * r[i];
+                    // (x_k − x_{k−1})²: x_0 is a parameter.
+                    asm.p_entry(xi, xi, 2.0 * wc);
+                    if k == 1 {
+                        asm.q[xi] += -2.0 * wc * x0[i];
+                    } else {
+                        let xp = l.x(k - 1, i);
+                        asm.p_entry(xp, xp, 2.0 * wc);
+                        asm.p_entry(xp, xi, -2.0 * wc);
+                    }
+                }
+            }
+            asm.q[e.sigma(k)] = s * cfg.slack_penalty;
+            asm.q[e.gamma(k)] = s * cfg.slack_penalty;
+        }
+        for k in 0..l.n {
+            asm.q[e.tau(k)] = s * cfg.input_change_weight * (1.0 / big).max(cfg.weight_floor);
+            let w = s * cfg.input_regularization;
+            for j in 0..l.nu {
+                asm.p_entry(l.u(k, j), l.u(k, j), 2.0 * w);
+                asm.q[l.u(k, j)] = -2.0 * w * core.u_prev[j];
+            }
+        }
+    }
+
+    /// The epigraph τ_k ≥ ‖u_k − u_{k−1}‖∞ (u_{−1} the last applied input), the input step
+    /// limit on τ_0 and the implied bounds on the later τ_k.
+    fn push_input_changes(&self, asm: &mut Assembly) {
+        let (cfg, core, e) = (self.cfg, self.core, &self.extras);
+        let l = core.layout;
+        // Epigraph of ‖u_k − u_{k−1}‖∞, with u_{−1} the last applied input.
+        for k in 0..l.n {
+            for j in 0..l.nu {
+                let uk = l.u(k, j);
+                if k == 0 {
+                    let up = core.u_prev[j];
+                    asm.ineq(&[(uk, 1.0), (e.tau(0), -1.0)], up);
+                    asm.ineq(&[(uk, -1.0), (e.tau(0), -1.0)], -up);
+                } else {
+                    let um = l.u(k - 1, j);
+                    asm.ineq(&[(uk, 1.0), (um, -1.0), (e.tau(k), -1.0)], 0.0);
+                    asm.ineq(&[(uk, -1.0), (um, 1.0), (e.tau(k), -1.0)], 0.0);
+                }
+            }
+        }
+        asm.ineq(&[(e.tau(0), 1.0)], cfg.input_step_limit);
+        // The spread limits bound every later input change, ‖u_k − u_{k−1}‖∞ ≤ lim_k + lim_{k−1}
+        // (lim_0 = 0): implied rows, which leave the optimum unchanged (τ_k is priced, so it is
+        // the ‖·‖∞ at the optimum) but stop the near-free τ_k (price ~1e-14 after normalisation)
+        // from drifting to ~700 in the interior point.
+        let spread = |k: usize| match k {
+            0 => 0.0,
+            k if k + 1 == l.n => cfg.final_input_spread_limit,
+            _ => cfg.input_spread_limit,
+        };
+        for k in 1..l.n {
+            asm.ineq(&[(e.tau(k), 1.0)], spread(k) + spread(k - 1));
+        }
+    }
+
+    /// The spread limits ‖u_k − u_0‖∞ over the horizon.
+    fn push_input_spread(&self, asm: &mut Assembly) {
+        let (cfg, l) = (self.cfg, self.core.layout);
+        // ‖u_k − u_0‖∞ ≤ w2 (k < N−1), ≤ w3 (k = N−1).
+        for k in 1..l.n {
+            let lim = if k + 1 == l.n {
+                cfg.final_input_spread_limit
+            } else {
+                cfg.input_spread_limit
+            };
+            for j in 0..l.nu {
+                asm.ineq(&[(l.u(k, j), 1.0), (l.u(0, j), -1.0)], lim);
+                asm.ineq(&[(l.u(k, j), -1.0), (l.u(0, j), 1.0)], lim);
+            }
+        }
+    }
+
+    /// The soft state-change limits (slack σ_k) and collision gaps (slack γ_k).
+    fn push_state_changes_and_gaps(&self, asm: &mut Assembly) {
+        let (cfg, core, x0, e) = (self.cfg, self.core, self.x0, &self.extras);
+        let (l, ix) = (core.layout, core.index);
+        // Soft state-change limits and collision gaps.
+        for k in 1..=l.n {
+            for b in 0..ix.vertebrae() {
+                let lim = cfg.state_change_limit(b, ix.vertebrae());
+                for (i, _) in self.tracked(b) {
+                    let xi = l.x(k, i);
+                    if k == 1 {
+                        asm.ineq(&[(xi, 1.0), (e.sigma(k), -1.0)], lim + x0[i]);
+                        asm.ineq(&[(xi, -1.0), (e.sigma(k), -1.0)], lim - x0[i]);
+                    } else {
+                        let xp = l.x(k - 1, i);
+                        asm.ineq(&[(xi, 1.0), (xp, -1.0), (e.sigma(k), -1.0)], lim);
+                        asm.ineq(&[(xi, -1.0), (xp, 1.0), (e.sigma(k), -1.0)], lim);
+                    }
+                }
+                let zb = l.x(k, ix.height(b));
+                if b == 0 {
+                    asm.ineq(&[(zb, -1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
+                } else {
+                    let zl = l.x(k, ix.height(b - 1));
+                    asm.ineq(&[(zb, -1.0), (zl, 1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
+                }
+            }
+            asm.ineq(&[(e.sigma(k), -1.0)], 0.0);
+            asm.ineq(&[(e.gamma(k), -1.0)], 0.0);
+        }
+    }
+}
+
+/// The QP of control step `t` into `asm`, block by block in a fixed order (the row order is
+/// part of what the solver sees, so it must not change between fresh and updated solves).
 fn assemble(
     cfg: &SmoothingMpcConfig,
     core: &MpcCore,
@@ -487,141 +643,36 @@ fn assemble(
     t: usize,
 ) {
     let l = core.layout;
-    let ix = core.index;
-    let e = Extras {
+    let extras = Extras {
         base: l.n_core(),
         n: l.n,
     };
-    asm.reset(e.total(), l.n_dynamics_rows());
-    let s = cfg.cost_scale;
+    asm.reset(extras.total(), l.n_dynamics_rows());
     let n_pow = i32::try_from(l.n).unwrap_or(i32::MAX);
     let big = cfg
         .position_weight
         .max(cfg.angle_weight)
         .max(cfg.state_change_weight)
         .powi(n_pow);
-    let tracked = |b: usize| {
-        ix.positions(b)
-            .map(|i| (i, true))
-            .chain(ix.angles(b).map(|i| (i, false)))
+    let qp = QpContext {
+        cfg,
+        core,
+        x0,
+        task,
+        t,
+        big,
+        extras,
     };
-
-    // Cost.
-    for k in 1..=l.n {
-        let kp = i32::try_from(k).unwrap_or(i32::MAX);
-        // Stages past the reference's end weigh nothing with `shrink_at_end`.
-        let live = if cfg.shrink_at_end && t + k >= task.reference().len() {
-            0.0
-        } else {
-            1.0
-        };
-        let norm = |w: f64| live * (w.powi(kp) / big).max(cfg.weight_floor);
-        let wp = norm(cfg.position_weight);
-        let wa = norm(cfg.angle_weight);
-        let wc = s * norm(cfg.state_change_weight);
-        let r = task.reference().state(t + k);
-        for b in 0..ix.vertebrae() {
-            for (i, is_pos) in tracked(b) {
-                let w = s * if is_pos { wp } else { wa };
-                let xi = l.x(k, i);
-                asm.p_entry(xi, xi, 2.0 * w);
-                asm.q[xi] += -2.0 * w * r[i];
-                // (x_k − x_{k−1})²: x_0 is a parameter.
-                asm.p_entry(xi, xi, 2.0 * wc);
-                if k == 1 {
-                    asm.q[xi] += -2.0 * wc * x0[i];
-                } else {
-                    let xp = l.x(k - 1, i);
-                    asm.p_entry(xp, xp, 2.0 * wc);
-                    asm.p_entry(xp, xi, -2.0 * wc);
-                }
-            }
-        }
-        asm.q[e.sigma(k)] = s * cfg.slack_penalty;
-        asm.q[e.gamma(k)] = s * cfg.slack_penalty;
-    }
-    for k in 0..l.n {
-        asm.q[e.tau(k)] = s * cfg.input_change_weight * (1.0 / big).max(cfg.weight_floor);
-        let w = s * cfg.input_regularization;
-        for j in 0..l.nu {
-            asm.p_entry(l.u(k, j), l.u(k, j), 2.0 * w);
-            asm.q[l.u(k, j)] = -2.0 * w * core.u_prev[j];
-        }
-    }
-
+    qp.push_cost(asm);
     core.push_dynamics(asm, m, x0);
     let hi = cfg.taut_min_tension.map(|t| {
         let floor: Vec<f64> = core.u_prev.iter().map(|u| u - cfg.input_step_limit).collect();
         core.taut_bounds(x0, t, &floor)
     });
     core.push_input_box(asm, hi.as_deref());
-
-    // Epigraph of ‖u_k − u_{k−1}‖∞, with u_{−1} the last applied input.
-    for k in 0..l.n {
-        for j in 0..l.nu {
-            let uk = l.u(k, j);
-            if k == 0 {
-                let up = core.u_prev[j];
-                asm.ineq(&[(uk, 1.0), (e.tau(0), -1.0)], up);
-                asm.ineq(&[(uk, -1.0), (e.tau(0), -1.0)], -up);
-            } else {
-                let um = l.u(k - 1, j);
-                asm.ineq(&[(uk, 1.0), (um, -1.0), (e.tau(k), -1.0)], 0.0);
-                asm.ineq(&[(uk, -1.0), (um, 1.0), (e.tau(k), -1.0)], 0.0);
-            }
-        }
-    }
-    asm.ineq(&[(e.tau(0), 1.0)], cfg.input_step_limit);
-    // The spread limits bound every later input change, ‖u_k − u_{k−1}‖∞ ≤ lim_k + lim_{k−1}
-    // (lim_0 = 0): implied rows, which leave the optimum unchanged (τ_k is priced, so it is
-    // the ‖·‖∞ at the optimum) but stop the near-free τ_k (price ~1e-14 after normalisation)
-    // from drifting to ~700 in the interior point.
-    let spread = |k: usize| match k {
-        0 => 0.0,
-        k if k + 1 == l.n => cfg.final_input_spread_limit,
-        _ => cfg.input_spread_limit,
-    };
-    for k in 1..l.n {
-        asm.ineq(&[(e.tau(k), 1.0)], spread(k) + spread(k - 1));
-    }
-    // ‖u_k − u_0‖∞ ≤ w2 (k < N−1), ≤ w3 (k = N−1).
-    for k in 1..l.n {
-        let lim = if k + 1 == l.n {
-            cfg.final_input_spread_limit
-        } else {
-            cfg.input_spread_limit
-        };
-        for j in 0..l.nu {
-            asm.ineq(&[(l.u(k, j), 1.0), (l.u(0, j), -1.0)], lim);
-            asm.ineq(&[(l.u(k, j), -1.0), (l.u(0, j), 1.0)], lim);
-        }
-    }
-    // Soft state-change limits and collision gaps.
-    for k in 1..=l.n {
-        for b in 0..ix.vertebrae() {
-            let lim = cfg.state_change_limit(b, ix.vertebrae());
-            for (i, _) in tracked(b) {
-                let xi = l.x(k, i);
-                if k == 1 {
-                    asm.ineq(&[(xi, 1.0), (e.sigma(k), -1.0)], lim + x0[i]);
-                    asm.ineq(&[(xi, -1.0), (e.sigma(k), -1.0)], lim - x0[i]);
-                } else {
-                    let xp = l.x(k - 1, i);
-                    asm.ineq(&[(xi, 1.0), (xp, -1.0), (e.sigma(k), -1.0)], lim);
-                    asm.ineq(&[(xi, -1.0), (xp, 1.0), (e.sigma(k), -1.0)], lim);
-                }
-            }
-            let zb = l.x(k, ix.height(b));
-            if b == 0 {
-                asm.ineq(&[(zb, -1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
-            } else {
-                let zl = l.x(k, ix.height(b - 1));
-                asm.ineq(&[(zb, -1.0), (zl, 1.0), (e.gamma(k), -1.0)], -cfg.collision_gap);
-            }
-        }
-        asm.ineq(&[(e.sigma(k), -1.0)], 0.0);
-        asm.ineq(&[(e.gamma(k), -1.0)], 0.0);
-    }
+    qp.push_input_changes(asm);
+    qp.push_input_spread(asm);
+    qp.push_state_changes_and_gaps(asm);
 }
 
 impl Policy for SmoothingMpc {

@@ -16,10 +16,9 @@ pub const ANGLE_LIMIT: f64 = PI;
 /// Velocity limit, m/s and rad/s (or twice the reference's largest velocity, if larger).
 pub const VELOCITY_LIMIT: f64 = 20.0;
 
-/// The numeric entries of every step's info, in the batch's order: the single environment's
-/// `info` dict has them all but `termination_code` (it has `termination_reason` instead) and
-/// the vector environment returns each as an array.
-pub const INFO_KEYS: [&str; 10] = [
+/// The per-step info entries that are numbers of a [`StepReport`] ([`StepReport::metrics`]),
+/// in that order: the reward terms and the tracking errors.
+pub const METRIC_INFO_KEYS: [&str; 8] = [
     "reward_position",
     "reward_angle",
     "reward_action_rate",
@@ -28,9 +27,20 @@ pub const INFO_KEYS: [&str; 10] = [
     "angle_error",
     "top_position_error",
     "top_angle_error",
-    "clipped_actions",
-    "termination_code",
 ];
+/// The info entry of the action components clipped in the step.
+pub const CLIPPED_INFO_KEY: &str = "clipped_actions";
+/// The vector env's info entry of the termination code ([`Termination::code`]); the single
+/// environment has `termination_reason` ([`Termination::as_str`]) instead.
+pub const TERMINATION_CODE_INFO_KEY: &str = "termination_code";
+
+/// Every numeric per-step info entry, as the vector env returns them (one array each).
+pub fn info_keys() -> Vec<&'static str> {
+    METRIC_INFO_KEYS
+        .into_iter()
+        .chain([CLIPPED_INFO_KEY, TERMINATION_CODE_INFO_KEY])
+        .collect()
+}
 
 /// Why an episode terminated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -534,6 +544,22 @@ pub struct StepReport {
     pub terminated: bool,
     /// Why.
     pub reason: Option<Termination>,
+}
+
+impl StepReport {
+    /// The values of [`METRIC_INFO_KEYS`], in its order.
+    pub fn metrics(&self) -> [f64; METRIC_INFO_KEYS.len()] {
+        [
+            self.reward_position,
+            self.reward_angle,
+            self.reward_action_rate,
+            self.reward_termination,
+            self.position_error,
+            self.angle_error,
+            self.top_position_error,
+            self.top_angle_error,
+        ]
+    }
 }
 
 /// Serialisable snapshot of a [`BendTask`] (pickling).

@@ -416,15 +416,10 @@ fn frame<'py>(
 
 fn report_dict<'py>(py: Python<'py>, r: &StepReport, t: &BendTask) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item(intern!(py, "reward_position"), r.reward_position)?;
-    d.set_item(intern!(py, "reward_angle"), r.reward_angle)?;
-    d.set_item(intern!(py, "reward_action_rate"), r.reward_action_rate)?;
-    d.set_item(intern!(py, "reward_termination"), r.reward_termination)?;
-    d.set_item(intern!(py, "position_error"), r.position_error)?;
-    d.set_item(intern!(py, "angle_error"), r.angle_error)?;
-    d.set_item(intern!(py, "top_position_error"), r.top_position_error)?;
-    d.set_item(intern!(py, "top_angle_error"), r.top_angle_error)?;
-    d.set_item(intern!(py, "clipped_actions"), r.clipped)?;
+    for (key, value) in bend::METRIC_INFO_KEYS.into_iter().zip(r.metrics()) {
+        d.set_item(key, value)?;
+    }
+    d.set_item(bend::CLIPPED_INFO_KEY, r.clipped)?;
     d.set_item(intern!(py, "clipped_actions_total"), t.clipped_total())?;
     d.set_item(intern!(py, "step"), t.step_index())?;
     d.set_item(
@@ -824,14 +819,8 @@ struct BatchOut {
     reward: Vec<f64>,
     terminated: Vec<bool>,
     truncated: Vec<bool>,
-    reward_position: Vec<f64>,
-    reward_angle: Vec<f64>,
-    reward_action_rate: Vec<f64>,
-    reward_termination: Vec<f64>,
-    position_error: Vec<f64>,
-    angle_error: Vec<f64>,
-    top_position_error: Vec<f64>,
-    top_angle_error: Vec<f64>,
+    /// One column per [`bend::METRIC_INFO_KEYS`] entry.
+    metrics: [Vec<f64>; bend::METRIC_INFO_KEYS.len()],
     clipped: Vec<u32>,
     reason: Vec<u8>,
 }
@@ -843,14 +832,7 @@ impl BatchOut {
             reward: vec![0.0; n],
             terminated: vec![false; n],
             truncated: vec![false; n],
-            reward_position: vec![0.0; n],
-            reward_angle: vec![0.0; n],
-            reward_action_rate: vec![0.0; n],
-            reward_termination: vec![0.0; n],
-            position_error: vec![0.0; n],
-            angle_error: vec![0.0; n],
-            top_position_error: vec![0.0; n],
-            top_angle_error: vec![0.0; n],
+            metrics: std::array::from_fn(|_| vec![0.0; n]),
             clipped: vec![0; n],
             reason: vec![0; n],
         }
@@ -860,14 +842,9 @@ impl BatchOut {
         self.reward[i] = r.reward;
         self.terminated[i] = r.terminated;
         self.truncated[i] = truncated;
-        self.reward_position[i] = r.reward_position;
-        self.reward_angle[i] = r.reward_angle;
-        self.reward_action_rate[i] = r.reward_action_rate;
-        self.reward_termination[i] = r.reward_termination;
-        self.position_error[i] = r.position_error;
-        self.angle_error[i] = r.angle_error;
-        self.top_position_error[i] = r.top_position_error;
-        self.top_angle_error[i] = r.top_angle_error;
+        for (column, value) in self.metrics.iter_mut().zip(r.metrics()) {
+            column[i] = value;
+        }
         self.clipped[i] = r.clipped;
         self.reason[i] = r.reason.map_or(0, bend::Termination::code);
     }
@@ -886,25 +863,11 @@ impl BatchOut {
         Bound<'py, PyDict>,
     )> {
         let c = PyDict::new(py);
-        c.set_item(intern!(py, "reward_position"), self.reward_position.into_pyarray(py))?;
-        c.set_item(intern!(py, "reward_angle"), self.reward_angle.into_pyarray(py))?;
-        c.set_item(
-            intern!(py, "reward_action_rate"),
-            self.reward_action_rate.into_pyarray(py),
-        )?;
-        c.set_item(
-            intern!(py, "reward_termination"),
-            self.reward_termination.into_pyarray(py),
-        )?;
-        c.set_item(intern!(py, "position_error"), self.position_error.into_pyarray(py))?;
-        c.set_item(intern!(py, "angle_error"), self.angle_error.into_pyarray(py))?;
-        c.set_item(
-            intern!(py, "top_position_error"),
-            self.top_position_error.into_pyarray(py),
-        )?;
-        c.set_item(intern!(py, "top_angle_error"), self.top_angle_error.into_pyarray(py))?;
-        c.set_item(intern!(py, "clipped_actions"), self.clipped.into_pyarray(py))?;
-        c.set_item(intern!(py, "termination_code"), self.reason.into_pyarray(py))?;
+        for (key, column) in bend::METRIC_INFO_KEYS.into_iter().zip(self.metrics) {
+            c.set_item(key, column.into_pyarray(py))?;
+        }
+        c.set_item(bend::CLIPPED_INFO_KEY, self.clipped.into_pyarray(py))?;
+        c.set_item(bend::TERMINATION_CODE_INFO_KEY, self.reason.into_pyarray(py))?;
         let obs = Array2::from_shape_vec((n, d), self.obs)
             .map_err(|e| value_error(e.to_string()))?
             .into_pyarray(py);
@@ -942,7 +905,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "TERMINATION_REASONS",
         bend::Termination::ALL.map(bend::Termination::as_str).to_vec(),
     )?;
-    m.add("INFO_KEYS", bend::INFO_KEYS.to_vec())?;
+    m.add("INFO_KEYS", bend::info_keys())?;
     // The default timing's episode length (the registered environments' `max_episode_steps`).
     m.add("EPISODE_STEPS", Task::new(TaskName::Bend2d, 1).map_err(to_py)?.steps())?;
     m.add("TASKS", TaskName::ALL.iter().map(|t| t.as_str()).collect::<Vec<_>>())?;

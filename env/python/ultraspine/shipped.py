@@ -99,7 +99,8 @@ def _cm(m: float) -> str:
 
 
 def _time(s: float) -> str:
-    return f"{s * 1e6:.2g} µs" if s < 1e-4 else f"{s * 1e3:.2g} ms"
+    v, unit = (s * 1e6, "µs") if s < 1e-4 else (s * 1e3, "ms")
+    return f"{v:.0f} {unit}" if v >= 10 else f"{v:.2g} {unit}"
 
 
 def controllers_table(out: Path) -> str:
