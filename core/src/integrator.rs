@@ -19,9 +19,37 @@ impl SpineModel {
         self.integrate_generic(x, u, n_steps);
     }
 
-    /// [`Self::integrate`] by the generic, differentiable code, whatever the scalar type: what
-    /// the dual-number Jacobians differentiate, and the reference the kernel is tested against.
+    /// [`Self::integrate`] by the generic, differentiable code, whatever the scalar type: the
+    /// reference the kernel is tested against.
     pub fn integrate_generic<S: Real>(&self, x: &mut [S], u: &[S], n_steps: usize) {
+        self.integrate_stages(x, u, n_steps, false);
+    }
+
+    /// The integrator on dual numbers for the Jacobians: the generic code's derivatives, taken
+    /// at the stage points the plant steps through. With a kernel every stage derivative's
+    /// value is the kernel's (its tangents the generic code's), so the stage points, and the
+    /// value of `x⁺`, are the kernel's bit for bit: what an FMU importer gets by pushing
+    /// tangents through the stages with the FMU's derivatives and directional derivatives.
+    pub(crate) fn integrate_tangents<S: Real>(&self, x: &mut [S], u: &[S], n_steps: usize) {
+        self.integrate_stages(x, u, n_steps, self.uses_kernel());
+    }
+
+    /// ẋ by the generic code (the tangents the Jacobians take), its values replaced by the
+    /// kernel's if `kernel_values`.
+    pub(crate) fn derivative_tangents<S: Real>(&self, x: &[S], u: &[S], xdot: &mut [S], kernel_values: bool) {
+        self.derivative_generic(x, u, xdot);
+        if kernel_values {
+            let xv: Stack<f64, MAX_STATES> = x.iter().map(|v| v.value()).collect();
+            let uv: Stack<f64, MAX_CABLES> = u.iter().map(|v| v.value()).collect();
+            let mut values: Stack<f64, MAX_STATES> = zeros(xdot.len());
+            self.derivative(&xv[..], &uv[..], &mut values[..]);
+            for (d, &v) in xdot.iter_mut().zip(values.iter()) {
+                *d = d.with_value(v);
+            }
+        }
+    }
+
+    fn integrate_stages<S: Real>(&self, x: &mut [S], u: &[S], n_steps: usize, kernel_values: bool) {
         let h = self.params().internal_step;
         let ns = self.n_states();
         let mut k1: Stack<S, MAX_STATES> = zeros(ns);
@@ -32,7 +60,7 @@ impl SpineModel {
         match self.params().integrator {
             Integrator::Euler => {
                 for _ in 0..n_steps {
-                    self.derivative_generic(x, u, &mut k1[..ns]);
+                    self.derivative_tangents(x, u, &mut k1[..ns], kernel_values);
                     for i in 0..ns {
                         x[i] += k1[i] * h;
                     }
@@ -40,19 +68,19 @@ impl SpineModel {
             }
             Integrator::Rk4 => {
                 for _ in 0..n_steps {
-                    self.derivative_generic(x, u, &mut k1[..ns]);
+                    self.derivative_tangents(x, u, &mut k1[..ns], kernel_values);
                     for i in 0..ns {
                         stage[i] = x[i] + k1[i] * (0.5 * h);
                     }
-                    self.derivative_generic(&stage[..ns], u, &mut k2[..ns]);
+                    self.derivative_tangents(&stage[..ns], u, &mut k2[..ns], kernel_values);
                     for i in 0..ns {
                         stage[i] = x[i] + k2[i] * (0.5 * h);
                     }
-                    self.derivative_generic(&stage[..ns], u, &mut k3[..ns]);
+                    self.derivative_tangents(&stage[..ns], u, &mut k3[..ns], kernel_values);
                     for i in 0..ns {
                         stage[i] = x[i] + k3[i] * h;
                     }
-                    self.derivative_generic(&stage[..ns], u, &mut k4[..ns]);
+                    self.derivative_tangents(&stage[..ns], u, &mut k4[..ns], kernel_values);
                     for i in 0..ns {
                         x[i] += (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * (h / 6.0);
                     }

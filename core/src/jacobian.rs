@@ -1,7 +1,10 @@
 //! Exact Jacobians by forward-mode automatic differentiation through the generic model code
 //! (so they are exact for every variant and integrator, quirks included). The physical
 //! variant simulates on the specialised kernel, which computes the same equations in another
-//! operation order; the derivatives are the generic code's, the value the kernel's.
+//! operation order: every stage derivative's value is the kernel's and its tangents the generic
+//! code's, so the stage points and the value (an MPC's affine offset) are the plant's bit for
+//! bit, and the Jacobians are the ones an FMU importer assembles from the FMU's derivatives
+//! and directional derivatives.
 
 use nalgebra::DMatrix;
 
@@ -78,10 +81,10 @@ impl SpineModel {
                 ud[j] = Dual::seeded(u[j], (ns + j).wrapping_sub(first));
             }
             match map {
-                Map::Continuous => self.derivative(&xd[..ns], &ud[..nu], &mut out[..ns]),
+                Map::Continuous => self.derivative_tangents(&xd[..ns], &ud[..nu], &mut out[..ns], self.uses_kernel()),
                 Map::Discrete(n) => {
                     out[..ns].copy_from_slice(&xd[..ns]);
-                    self.integrate(&mut out[..ns], &ud[..nu], *n);
+                    self.integrate_tangents(&mut out[..ns], &ud[..nu], *n);
                 }
             }
             for i in 0..ns {
@@ -96,17 +99,6 @@ impl SpineModel {
                 }
             }
             first += W;
-        }
-        if self.uses_kernel() {
-            // The dual numbers ran the generic code; the value a caller compares with the plant
-            // (an MPC's affine offset) must be the kernel's, which the plant steps with.
-            match map {
-                Map::Continuous => self.derivative(x, u, &mut value),
-                Map::Discrete(n) => {
-                    value.copy_from_slice(x);
-                    self.integrate(&mut value, u, *n);
-                }
-            }
         }
         Linearization { value, a, b }
     }

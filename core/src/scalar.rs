@@ -28,6 +28,8 @@ pub trait Real:
     fn cst(v: f64) -> Self;
     /// The value, derivatives dropped.
     fn value(self) -> f64;
+    /// The same derivatives with the value `v` (for `f64`: `v`).
+    fn with_value(self, v: f64) -> Self;
     /// Sine.
     fn sin(self) -> Self;
     /// Cosine.
@@ -62,6 +64,10 @@ impl Real for f64 {
     #[inline]
     fn value(self) -> f64 {
         self
+    }
+    #[inline]
+    fn with_value(self, v: f64) -> Self {
+        v
     }
     #[inline]
     fn sin(self) -> Self {
@@ -238,6 +244,10 @@ impl<const W: usize> Real for Dual<W> {
     #[inline]
     fn value(self) -> f64 {
         self.v
+    }
+    #[inline]
+    fn with_value(self, v: f64) -> Self {
+        Self { v, ..self }
     }
     #[inline]
     fn sin(self) -> Self {

@@ -220,6 +220,22 @@ fn every_face_steps_the_same_numbers_as_the_kernel_bit_for_bit() {
 }
 
 #[test]
+fn a_linearisations_value_is_the_kernels_to_the_bit() {
+    // The dual numbers' stage points are the kernel's (their values replaced by the kernel's
+    // derivatives), so an MPC's affine offset is the plant's step, not the generic path's.
+    let mut rng = Rng(13);
+    for (label, model) in models() {
+        let (x, u) = random_case(&model, &mut rng);
+        let mut step = x.clone();
+        model.integrate(&mut step, &u, 3);
+        assert_eq!(model.discrete_jacobian(&x, &u, 3).value, step, "{label}");
+        let mut xd = vec![0.0; model.n_states()];
+        model.derivative(&x, &u, &mut xd);
+        assert_eq!(model.continuous_jacobian(&x, &u).value, xd, "{label}");
+    }
+}
+
+#[test]
 fn a_diverging_state_surfaces_as_non_finite_in_the_kernel_too() {
     let model = SpineModel::new(SpineParams::spine3d(3)).unwrap();
     let mut x = model.rest_state();
