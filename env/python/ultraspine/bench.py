@@ -79,11 +79,14 @@ class ParamSet:
     """The parameters a run varies: ``both`` (``--param``: the plant and the model the
     controllers and reference inputs are built on), ``plant`` (``--plant-param``: the robot
     only) and ``model`` (``--model-param``: the controllers' model only), each a dict of
-    :data:`PARAMETERS` names → values; ``plant`` and ``model`` apply on top of ``both``."""
+    :data:`PARAMETERS` names → values; ``plant`` and ``model`` apply on top of ``both``.
+    ``scale``: the factors of the task's nominal values these were resolved from, if any (a
+    sweep file's ``scale`` / ``plant_scale`` / ``model_scale`` tables; recorded, not applied)."""
 
     both: dict[str, float] = field(default_factory=dict)
     plant: dict[str, float] = field(default_factory=dict)
     model: dict[str, float] = field(default_factory=dict)
+    scale: dict[str, dict[str, float]] = field(default_factory=dict)
 
     @staticmethod
     def of(params: "ParamSet | dict[str, float] | None") -> "ParamSet":
@@ -370,6 +373,8 @@ class PolicyResult:
         # reference inputs were built on.
         s["plant_params"] = ps.effective_plant()
         s["model_params"] = ps.effective_model()
+        if ps.scale:
+            s["scale"] = {table: dict(factors) for table, factors in ps.scale.items()}
         s.update(self.info)
         if builtin_name(self.spec) is not None:
             config = self.config

@@ -4,8 +4,10 @@ process or as Ray tasks, gathered into the benchmark's own files.
 A sweep file (TOML) lists the grid::
 
     tasks = ["bend2d", "bend3d"]
-    policies = ["reference-mpc", "feedforward", "sb3:env/policies/bend2d/ppo_bend2d.zip"]
+    policies = ["reference-mpc", "feedforward"]      # on every task
+    task_policies = { bend2d = ["sb3:env/policies/bend2d/ppo_bend2d.zip"] }  # on one task only
     episodes = 3          # seeds seed, seed + 1, seed + 2 (as ``--episodes``/``--seed``)
+    noise_free_episodes = 1   # optional: episodes of the noise-free variants (default: episodes)
     seed = 0
     noise = [false, true]
     steps = 600           # optional: shorter episodes
@@ -17,6 +19,16 @@ A sweep file (TOML) lists the grid::
     [[params]]            # a robot that is not the model: `plant` changes only the plant,
     plant = { stiffness = 2400.0 }   # `model` only the controllers' model (as the
                                      # --plant-param / --model-param flags)
+    [[params]]            # factors of each task's nominal values (the extension's, e.g. damping
+    plant_scale = { damping = 2.0 }  # 50 on bend2d, 100 on bend3d): `scale` for plant and
+                                     # model, `plant_scale` the plant only, `model_scale` the
+                                     # model only
+
+A factor is a finite number > 0; a parameter is given once per ``[[params]]`` table (not both as
+a value and as a factor). Each task's JSON records the absolute values the factors resolved to
+(``params`` / ``plant_params`` / ``model_params``, as for given values) and the factors
+(``scale``: ``{"plant_scale": {"damping": 2.0}}``). Noise-free episodes of a deterministic policy
+are identical for every seed, so ``noise_free_episodes = 1`` saves their repeats.
 
 Every episode is one unit of work (a Ray task with ``--ray``): it resolves its policy, runs
 through the controllers crate's runner (:func:`ultraspine.bench.run_episode`), and the driver
@@ -40,7 +52,10 @@ resumes the rest.
 
 from __future__ import annotations
 
+import functools
 import itertools
+import json
+import math
 import os
 import sys
 import time
@@ -51,8 +66,10 @@ from typing import Any, Iterable
 import numpy as np
 import tomllib
 
+from . import _core
 from .bench import (
     FLAG_NAMES,
+    PARAMETERS,
     BenchError,
     EpisodeResult,
     ParamSet,
@@ -73,7 +90,23 @@ from .bench import (
 from .policies import builtin_name
 
 #: Keys of a sweep file.
-SWEEP_KEYS = ("tasks", "policies", "episodes", "seed", "noise", "steps", "vertebrae", "params")
+SWEEP_KEYS = (
+    "tasks",
+    "policies",
+    "task_policies",
+    "episodes",
+    "noise_free_episodes",
+    "seed",
+    "noise",
+    "steps",
+    "vertebrae",
+    "params",
+)
+
+#: The sub-tables of a ``[[params]]`` table with absolute values, and the side each sets.
+VALUE_TABLES = {"plant": "plant", "model": "model"}
+#: The sub-tables with factors of the task's nominal parameters, and the side each sets.
+SCALE_TABLES = {"scale": "both", "plant_scale": "plant", "model_scale": "model"}
 
 #: Retries of an episode whose Ray worker died.
 MAX_RETRIES = 3
@@ -98,29 +131,67 @@ class Variant:
 
 def _flatten(table: dict, name: str = "params") -> dict[str, float]:
     """A ``[[params]]`` table as flat keys: ``stiffness`` (plant and model), ``plant.stiffness``
-    and ``model.stiffness`` (its ``plant`` / ``model`` sub-tables); ``name`` names the table in
-    errors."""
+    and ``model.stiffness`` (its ``plant`` / ``model`` sub-tables), ``scale.stiffness``,
+    ``plant_scale.stiffness`` and ``model_scale.stiffness`` (factors of the task's nominal
+    value); ``name`` names the table in errors."""
     if not isinstance(table, dict):
         raise BenchError(f"{name} must be a table ([[params]]), got {table!r}")
     out: dict[str, float] = {}
     for k, v in table.items():
-        if k in ("plant", "model"):
+        if k in VALUE_TABLES or k in SCALE_TABLES:
             if not isinstance(v, dict):
                 raise BenchError(f"{name}.{k} must be a table of parameters, got {v!r}")
-            out.update({f"{k}.{name}": x for name, x in v.items()})
+            out.update({f"{k}.{p}": x for p, x in v.items()})
         else:
             out[k] = v
     return out
 
 
-def param_set(flat) -> ParamSet:
-    """The :class:`ultraspine.bench.ParamSet` of a variant's flat parameters (values as given:
-    :func:`ultraspine.bench.check_run` refuses those that are not numbers)."""
+def check_factors(flat: dict[str, Any], name: str) -> None:
+    """Refuse a factor that is not a finite number > 0 or names no parameter, and a parameter
+    given both as a factor and in another table of the same set (which would win is not
+    obvious); ``name`` names the ``[[params]]`` table in the messages."""
+    tables: dict[str, list[str]] = {}
+    for k, v in flat.items():
+        table, dot, param = k.partition(".")
+        tables.setdefault(param if dot else k, []).append(table if dot else "")
+        if table not in SCALE_TABLES or not dot:
+            continue
+        if param not in PARAMETERS:
+            raise BenchError(f"{name}.{table}: unknown model parameter {param!r} (known: {', '.join(PARAMETERS)})")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            raise BenchError(f"{name}.{table} {param}: a factor must be a finite number > 0, got {v!r}")
+    for param, where in tables.items():
+        if len(where) > 1 and any(w in SCALE_TABLES for w in where):
+            listed = ", ".join(w or "the table itself" for w in where)
+            raise BenchError(f"{name}: {param} is set in more than one of its tables ({listed}); give it once")
+
+
+@functools.lru_cache(maxsize=None)
+def nominal_params(task: str, vertebrae: int = 3) -> dict[str, float]:
+    """The task's own values of :data:`ultraspine.bench.PARAMETERS` (from the extension)."""
+    p = json.loads(_core.Simulator(task, vertebrae).params_json())
+    return {name: float(p[name]) for name in PARAMETERS}
+
+
+def param_set(flat, task: str | None = None, vertebrae: int = 3) -> ParamSet:
+    """The :class:`ultraspine.bench.ParamSet` of a variant's flat parameters on ``task``: values
+    as given (:func:`ultraspine.bench.check_run` refuses those that are not numbers), factors
+    times the task's nominal values (:func:`nominal_params`; ``task`` is needed only then)."""
     parts: dict[str, dict[str, Any]] = {"both": {}, "plant": {}, "model": {}}
+    scale: dict[str, dict[str, float]] = {}
     for k, v in dict(flat).items():
-        side, dot, name = k.partition(".")
-        parts[side if dot else "both"][name if dot else k] = v
-    return ParamSet(**parts)
+        table, dot, name = k.partition(".")
+        if not dot:
+            parts["both"][k] = v
+        elif table in SCALE_TABLES:
+            if task is None:
+                raise BenchError(f"{table} needs a task to scale the nominal parameters of")
+            scale.setdefault(table, {})[name] = float(v)
+            parts[SCALE_TABLES[table]][name] = nominal_params(task, vertebrae)[name] * float(v)
+        else:
+            parts[VALUE_TABLES[table]][name] = v
+    return ParamSet(**parts, scale=scale)
 
 
 @dataclass(frozen=True)
@@ -139,7 +210,11 @@ class Sweep:
 
     tasks: list[str]
     policies: list[str]
+    #: Policies run on one task only (a learned policy trained for it), by task.
+    task_policies: dict[str, list[str]] = field(default_factory=dict)
     episodes: int = 1
+    #: Episodes of the noise-free variants (None: ``episodes``).
+    noise_free_episodes: int | None = None
     seed: int = 0
     noise: list[bool] = field(default_factory=lambda: [False])
     steps: int | None = None
@@ -163,29 +238,54 @@ class Sweep:
             raise BenchError(f"{where}noise must be a list of true/false, got {self.noise!r}")
         if not self.vertebrae:
             raise BenchError(f"{where}vertebrae must be a list of integers, got {self.vertebrae!r}")
+        if not isinstance(self.task_policies, dict):
+            raise BenchError(f"{where}task_policies must be a table of task = [policies], got {self.task_policies!r}")
+        for t, ps in self.task_policies.items():
+            if t not in self.tasks:
+                raise BenchError(f"{where}task_policies.{t}: {t!r} is not one of the sweep's tasks {self.tasks}")
+            if not isinstance(ps, list) or any(not isinstance(x, str) for x in ps):
+                raise BenchError(f"{where}task_policies.{t} must be a list of strings, got {ps!r}")
         for i, p in enumerate(self.params):
-            _flatten(p, f"{where}params[{i}]")
+            check_factors(_flatten(p, f"{where}params[{i}]"), f"{where}params[{i}]")
         for n in self.vertebrae:
             check_vertebrae(n, f"{where}vertebrae" if source is not None else "--vertebrae")
         for i, p in enumerate(self.params or [{}]):
+            flat = _flatten(p)
             if source is None:
                 names = FLAG_NAMES
             else:
                 at = f"{where}params[{i}]"
+                # A resolved value the model refuses is named after the tables it came from.
+                used = {k.partition(".")[0] for k in flat if "." in k}
                 names = {
                     "vertebrae": f"{where}vertebrae",
                     "seed": f"{where}seed",
                     "episodes": f"{where}episodes",
                     "steps": f"{where}steps",
-                    "params": at,
-                    "plant_params": f"{at}.plant",
-                    "model_params": f"{at}.model",
+                    "params": f"{at}.scale" if "scale" in used else at,
+                    "plant_params": f"{at}.plant_scale" if "plant_scale" in used else f"{at}.plant",
+                    "model_params": f"{at}.model_scale" if "model_scale" in used else f"{at}.model",
                     "out": "--out",
                 }
+            counts = {"episodes": self.episodes}
+            if self.noise_free_episodes is not None and False in self.noise:
+                counts["noise_free_episodes"] = self.noise_free_episodes
             for task in self.tasks:
                 for n in self.vertebrae if task.startswith("bend3d") else [3]:
-                    check_run(task, n, self.seed, self.episodes, param_set(_flatten(p)), None, self.steps, names=names)
+                    for key, count in counts.items():
+                        at_key = names if key == "episodes" else {**names, "episodes": f"{where}{key}"}
+                        check_run(task, n, self.seed, count, param_set(flat, task, n), None, self.steps, names=at_key)
         return self
+
+    def episodes_for(self, noise: bool) -> int:
+        """Episodes of a variant with or without the noise."""
+        if noise or self.noise_free_episodes is None:
+            return self.episodes
+        return self.noise_free_episodes
+
+    def policies_for(self, task: str) -> list[str]:
+        """The policies run on ``task``: ``policies`` and its ``task_policies``."""
+        return list(dict.fromkeys([*self.policies, *self.task_policies.get(task, [])]))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Sweep":
@@ -213,6 +313,8 @@ class Sweep:
             v = data[key]
             if key in ("tasks", "policies", "noise", "vertebrae", "params") and not isinstance(v, list):
                 v = [v]
+            if key == "task_policies":
+                v = {t: ([x] if isinstance(x, str) else x) for t, x in v.items()} if isinstance(v, dict) else v
             if key in ("tasks", "policies") and any(not isinstance(x, str) for x in v):
                 raise BenchError(f"{path}: {key} must be a list of strings, got {v!r}")
             if key == "params" and any(not isinstance(x, dict) for x in v):
@@ -235,8 +337,8 @@ class Sweep:
             for task in self.tasks:
                 if task.startswith("bend2d") and v.vertebrae != 3:
                     continue  # the 2D spine has one moving vertebra: its variants are the n = 3 ones
-                for policy in dict.fromkeys(self.policies):
-                    keys += [EpisodeKey(task, policy, v, e) for e in range(self.episodes)]
+                for policy in self.policies_for(task):
+                    keys += [EpisodeKey(task, policy, v, e) for e in range(self.episodes_for(v.noise))]
         return keys
 
     def task_dir(self, out: Path, variant: Variant) -> Path:
@@ -277,7 +379,7 @@ def run_one(key: EpisodeKey, seed: int, steps: int | None, resolved: Resolved | 
             seed,
             key.variant.noise,
             vertebrae=key.variant.vertebrae,
-            params=param_set(key.variant.params),
+            params=param_set(key.variant.params, key.task, key.variant.vertebrae),
             steps=steps,
         )
     except Exception as e:  # noqa: BLE001 - a failed episode is data for the report
@@ -414,10 +516,16 @@ def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | N
         errors = [r for r in results if isinstance(r, str)]
         if errors:
             failed += 1
-            write_failure(d, task, policy, sweep.seed, variant.noise, sweep.episodes, errors[0])
+            write_failure(d, task, policy, sweep.seed, variant.noise, len(ks), errors[0])
             continue
         result = PolicyResult(
-            task, policy, sweep.seed, variant.noise, results, variant.vertebrae, param_set(variant.params)
+            task,
+            policy,
+            sweep.seed,
+            variant.noise,
+            results,
+            variant.vertebrae,
+            param_set(variant.params, task, variant.vertebrae),
         )
         write_result(d, result, command)
     variants = sweep.variants()
@@ -441,7 +549,6 @@ def gather(sweep: Sweep, out: Path, keys: Iterable[EpisodeKey], command: str | N
 
 def main(args) -> int:
     """``ultraspine bench --sweep FILE`` / ``ultraspine bench ... --ray``."""
-    from . import _core
     from .raycluster import RayConnectionError
 
     try:
