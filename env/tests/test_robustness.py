@@ -1,0 +1,165 @@
+"""The robustness sweep through the real CLI, shortened: relative plant perturbations resolved
+against each task's own parameters (the model stays nominal), per-task policies, one noise-free
+seed, and the table / CSV / figure written from the sweep's JSON with the JSON's numbers; bad
+factors refused with exit 2 and a message naming the file, the key and the value."""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from pathlib import Path
+
+import matplotlib.image
+import pytest
+from ultraspine import _core, robustness
+from ultraspine.cli import main
+
+SWEEP = """
+tasks = ["bend2d", "bend3d"]
+policies = ["feedforward"]
+task_policies = { bend2d = ["reference-mpc"] }
+episodes = 2
+noise_free_episodes = 1
+seed = 3
+noise = [false, true]
+steps = 8
+[[params]]
+[[params]]
+plant_scale = { stiffness = 0.8 }
+"""
+
+
+def nominal(task: str) -> dict:
+    return json.loads(_core.Simulator(task).params_json())
+
+
+@pytest.fixture(scope="module")
+def sweep_out(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("robustness")
+    (d / "sweep.toml").write_text(SWEEP)
+    out = d / "out"
+    assert main(["bench", "--sweep", str(d / "sweep.toml"), "--out", str(out), "--no-progress"]) == 0
+    assert robustness.main(["--out", str(out)]) == 0
+    return out
+
+
+def records(out: Path) -> dict[Path, dict]:
+    return {p: json.loads(p.read_text()) for p in sorted(out.glob("*/*/*.json"))}
+
+
+def test_plant_scale_changes_the_plant_only_against_each_tasks_own_values(sweep_out):
+    recs = records(sweep_out)
+    # reference-mpc on bend2d only; feedforward on both; 2 noise settings × 2 parameter sets.
+    assert sorted({(r["task"], r["policy"]) for r in recs.values()}) == [
+        ("bend2d", "feedforward"),
+        ("bend2d", "reference-mpc"),
+        ("bend3d", "feedforward"),
+    ]
+    assert len(recs) == 12
+    for r in recs.values():
+        assert r["status"] == "ok"
+        assert r["episodes"] == (2 if r["noise"] else 1)
+        assert r["params"] == {} and r["model_params"] == {}
+        if "scale" in r:
+            assert r["scale"] == {"plant_scale": {"stiffness": 0.8}}
+            assert r["plant_params"] == {"stiffness": nominal(r["task"])["stiffness"] * 0.8}
+        else:
+            assert r["plant_params"] == {}
+    # The perturbed plant is simulated: the noise-free error moves.
+    d = sweep_out
+    nom = json.loads((d / "no-noise" / "bend2d" / "feedforward.json").read_text())
+    soft = json.loads((d / "no-noise_plant_scale.stiffness-0.8" / "bend2d" / "feedforward.json").read_text())
+    assert soft["top_rms_position_error_m"] != nom["top_rms_position_error_m"]
+
+
+def test_the_table_and_csv_hold_the_json_numbers(sweep_out):
+    recs = {p.resolve(): r for p, r in records(sweep_out).items()}
+    rows = list(csv.DictReader((sweep_out / "robustness.csv").open()))
+    assert len(rows) == len(recs)
+    for row in rows:
+        r = recs[Path(row["json"]).resolve()]
+        assert float(row[robustness.METRIC]) == r["top_rms_position_error_m"]
+        assert float(row[robustness.METRIC_SD]) == r["top_rms_position_error_std_m"]
+        assert row["perturbation"] == ("plant stiffness ×0.8" if "scale" in r else "nominal")
+    # The markdown: a table per (task, noise), cells mean ± sd in mm, rounded.
+    text = (sweep_out / "robustness.md").read_text()
+    sections = re.split(r"^## ", text, flags=re.M)[1:]
+    assert [s.splitlines()[0] for s in sections] == [
+        "bend2d, without the §8 noise",
+        "bend2d, with the §8 noise",
+        "bend3d, without the §8 noise",
+        "bend3d, with the §8 noise",
+    ]
+    checked = 0
+    for s in sections:
+        head = s.splitlines()[0]
+        task, noise = head.split(",")[0], "with the" in head
+        lines = [line for line in s.splitlines() if line.startswith("| ")]
+        cols = [c.strip() for c in lines[0].strip("|").split("|")][1:]
+        assert cols == ["nominal", "plant stiffness ×0.8"]
+        for line in lines[1:]:
+            policy, *cells = [c.strip() for c in line.strip("|").split("|")]
+            for col, c in zip(cols, cells):
+                variant = ("noise" if noise else "no-noise") + (
+                    "" if col == "nominal" else "_plant_scale.stiffness-0.8"
+                )
+                r = json.loads((sweep_out / variant / task / f"{policy}.json").read_text())
+                numbers = [float(x) for x in c.split("±")]
+                assert len(numbers) == (2 if noise else 1)
+                assert numbers[0] == pytest.approx(r["top_rms_position_error_m"] * 1e3, rel=5e-3)
+                if noise:
+                    assert numbers[1] == pytest.approx(r["top_rms_position_error_std_m"] * 1e3, rel=5e-2)
+                checked += 1
+    assert checked == 12
+    image = matplotlib.image.imread(sweep_out / "robustness.png")
+    # One panel per task (columns) and noise setting (rows).
+    assert image.shape[0] == 2 * 420 + 80 and image.shape[1] == 2 * 560
+
+
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        (
+            "plant_scale = { stiffness = -0.5 }",
+            "params[0].plant_scale stiffness: a factor must be a finite number > 0, got -0.5",
+        ),
+        (
+            "plant_scale = { damping = 0.0 }",
+            "params[0].plant_scale damping: a factor must be a finite number > 0, got 0.0",
+        ),
+        (
+            "plant_scale = { damping = inf }",
+            "params[0].plant_scale damping: a factor must be a finite number > 0, got inf",
+        ),
+        (
+            'plant_scale = { damping = "2" }',
+            "params[0].plant_scale damping: a factor must be a finite number > 0, got '2'",
+        ),
+        ("plant_scale = { mass = 1.2 }", "params[0].plant_scale: unknown model parameter 'mass'"),
+        ("plant_scale = 1.2", "params[0].plant_scale must be a table of parameters, got 1.2"),
+        (
+            "plant = { damping = 60.0 }\nplant_scale = { damping = 1.2 }",
+            "params[0]: damping is set in more than one of its tables (plant, plant_scale)",
+        ),
+    ],
+)
+def test_bad_factors_are_refused_with_the_file_key_and_value(tmp_path, capsys, table, message):
+    p = tmp_path / "bad.toml"
+    p.write_text(f'tasks = ["bend2d"]\npolicies = ["feedforward"]\n[[params]]\n{table}\n')
+    assert main(["bench", "--sweep", str(p), "--out", str(tmp_path / "out"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert f"ultraspine bench: error: {p}: {message}" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_task_policies_must_name_a_task_of_the_sweep(tmp_path, capsys):
+    p = tmp_path / "bad.toml"
+    p.write_text('tasks = ["bend2d"]\npolicies = ["feedforward"]\ntask_policies = { bend3d = ["zero-change"] }\n')
+    assert main(["bench", "--sweep", str(p), "--out", str(tmp_path / "out")]) == 2
+    assert "task_policies.bend3d: 'bend3d' is not one of the sweep's tasks" in capsys.readouterr().err
+
+
+def test_no_results_is_a_clear_error(tmp_path, capsys):
+    assert robustness.main(["--out", str(tmp_path)]) == 2
+    assert "no benchmark results" in capsys.readouterr().err
