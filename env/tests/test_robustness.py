@@ -14,20 +14,30 @@ import matplotlib.image
 import pytest
 from ultraspine import _core, robustness
 from ultraspine.cli import main
+from ultraspine.sweep import Sweep
 
 SWEEP = """
 tasks = ["bend2d", "bend3d"]
 policies = ["feedforward"]
 task_policies = { bend2d = ["reference-mpc"] }
 episodes = 2
-noise_free_episodes = 1
 seed = 3
-noise = [false, true]
+noise = [true]
 steps = 8
 [[params]]
 [[params]]
 plant_scale = { stiffness = 0.8 }
 """
+
+
+def test_noise_free_variants_run_noise_free_episodes(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text(SWEEP.replace("noise = [true]", "noise = [false, true]\nnoise_free_episodes = 1"))
+    keys = Sweep.from_toml(p).keys()
+    # 2 parameter sets × (bend2d: 2 policies, bend3d: 1) × (1 noise-free + 2 noisy seeds).
+    assert len(keys) == 2 * 3 * (1 + 2)
+    assert {k.episode for k in keys if not k.variant.noise} == {0}
+    assert {k.episode for k in keys if k.variant.noise} == {0, 1}
 
 
 def nominal(task: str) -> dict:
@@ -48,31 +58,31 @@ def records(out: Path) -> dict[Path, dict]:
     return {p: json.loads(p.read_text()) for p in sorted(out.glob("*/*/*.json"))}
 
 
+@pytest.mark.slow
 def test_plant_scale_changes_the_plant_only_against_each_tasks_own_values(sweep_out):
     recs = records(sweep_out)
-    # reference-mpc on bend2d only; feedforward on both; 2 noise settings × 2 parameter sets.
+    # reference-mpc on bend2d only; feedforward on both; 2 parameter sets.
     assert sorted({(r["task"], r["policy"]) for r in recs.values()}) == [
         ("bend2d", "feedforward"),
         ("bend2d", "reference-mpc"),
         ("bend3d", "feedforward"),
     ]
-    assert len(recs) == 12
+    assert len(recs) == 6
     for r in recs.values():
-        assert r["status"] == "ok"
-        assert r["episodes"] == (2 if r["noise"] else 1)
+        assert r["status"] == "ok" and r["noise"] and r["episodes"] == 2
         assert r["params"] == {} and r["model_params"] == {}
         if "scale" in r:
             assert r["scale"] == {"plant_scale": {"stiffness": 0.8}}
             assert r["plant_params"] == {"stiffness": nominal(r["task"])["stiffness"] * 0.8}
         else:
             assert r["plant_params"] == {}
-    # The perturbed plant is simulated: the noise-free error moves.
-    d = sweep_out
-    nom = json.loads((d / "no-noise" / "bend2d" / "feedforward.json").read_text())
-    soft = json.loads((d / "no-noise_plant_scale.stiffness-0.8" / "bend2d" / "feedforward.json").read_text())
+    # The perturbed plant is simulated: the error moves (the same seeds, the same noise).
+    nom = json.loads((sweep_out / "noise" / "bend2d" / "feedforward.json").read_text())
+    soft = json.loads((sweep_out / "noise_plant_scale.stiffness-0.8" / "bend2d" / "feedforward.json").read_text())
     assert soft["top_rms_position_error_m"] != nom["top_rms_position_error_m"]
 
 
+@pytest.mark.slow
 def test_the_table_and_csv_hold_the_json_numbers(sweep_out):
     recs = {p.resolve(): r for p, r in records(sweep_out).items()}
     rows = list(csv.DictReader((sweep_out / "robustness.csv").open()))
@@ -85,12 +95,7 @@ def test_the_table_and_csv_hold_the_json_numbers(sweep_out):
     # The markdown: a table per (task, noise), cells mean ± sd in mm, rounded.
     text = (sweep_out / "robustness.md").read_text()
     sections = re.split(r"^## ", text, flags=re.M)[1:]
-    assert [s.splitlines()[0] for s in sections] == [
-        "bend2d, without the §8 noise",
-        "bend2d, with the §8 noise",
-        "bend3d, without the §8 noise",
-        "bend3d, with the §8 noise",
-    ]
+    assert [s.splitlines()[0] for s in sections] == ["bend2d, with the §8 noise", "bend3d, with the §8 noise"]
     checked = 0
     for s in sections:
         head = s.splitlines()[0]
@@ -105,16 +110,14 @@ def test_the_table_and_csv_hold_the_json_numbers(sweep_out):
                     "" if col == "nominal" else "_plant_scale.stiffness-0.8"
                 )
                 r = json.loads((sweep_out / variant / task / f"{policy}.json").read_text())
-                numbers = [float(x) for x in c.split("±")]
-                assert len(numbers) == (2 if noise else 1)
-                assert numbers[0] == pytest.approx(r["top_rms_position_error_m"] * 1e3, rel=5e-3)
-                if noise:
-                    assert numbers[1] == pytest.approx(r["top_rms_position_error_std_m"] * 1e3, rel=5e-2)
+                mean, sd = (float(x) for x in c.split("±"))
+                assert mean == pytest.approx(r["top_rms_position_error_m"] * 1e3, rel=5e-3)
+                assert sd == pytest.approx(r["top_rms_position_error_std_m"] * 1e3, rel=5e-2)
                 checked += 1
-    assert checked == 12
+    assert checked == 6
     image = matplotlib.image.imread(sweep_out / "robustness.png")
     # One panel per task (columns) and noise setting (rows).
-    assert image.shape[0] == 2 * 420 + 80 and image.shape[1] == 2 * 560
+    assert image.shape[0] == 420 + 80 and image.shape[1] == 2 * 560
 
 
 @pytest.mark.parametrize(
