@@ -144,7 +144,7 @@ def cell(run: Run | None) -> str:
 def table(runs: list[Run], relative_to: Path) -> str:
     """``robustness.md``: one table per (task, noise setting)."""
     lines = [
-        "# Robustness: the plant perturbed",
+        "# Robustness: the parameters perturbed",
         "",
         "Top vertebra's RMS position error in mm, mean ± sd over the seeds (one number: one seed;",
         "noise-free episodes are deterministic). Columns: the plant's (or model's) parameters as",
