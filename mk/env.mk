@@ -34,9 +34,12 @@ test-env-rust:
 EXTRA_BENCHES += bench-env
 EXTRA_DEMOS += env-develop
 
-# Reproduces env/policies/bend3d (PPO, 1e6 steps, 8 native envs, seed 0).
+# Reproduces env/policies/bend3d: PPO on the residual action mode (a correction around the
+# task's inverse-statics reference input), 8 native envs, torch on 1 thread, 3e6 steps, seed
+# 0: 59 minutes on this 2-core machine next to other jobs. Longer runs split into stages with
+# --resume (model and normaliser), as train-bend2d does.
 train-bend3d: env-develop venv-test
-	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --timesteps 1000000 --seed 0 --out env/policies/bend3d
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --action-mode residual --timesteps 3000000 --seed 0 --out env/policies/bend3d
 
 # Act time of the shipped learned policies on the Rust inference path against torch, same run.
 .PHONY: bench-inference

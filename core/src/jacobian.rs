@@ -103,3 +103,68 @@ impl SpineModel {
         Linearization { value, a, b }
     }
 }
+
+/// Which outputs [`SpineModel::directional_derivatives`] computes (the others are left empty).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TangentOutputs {
+    /// The cable tensions.
+    pub tensions: bool,
+    /// The cable lengths.
+    pub cable_lengths: bool,
+    /// The state derivative ẋ.
+    pub derivative: bool,
+}
+
+/// Directional derivatives of a model's outputs along one tangent (dx, du): `d/dε f(x + ε dx,
+/// u + ε du)` at ε = 0. A field is empty unless [`TangentOutputs`] asked for it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tangents {
+    /// Of the tensions, one per cable.
+    pub tensions: Vec<f64>,
+    /// Of the cable lengths, one per cable.
+    pub cable_lengths: Vec<f64>,
+    /// Of ẋ, one per state.
+    pub derivative: Vec<f64>,
+}
+
+impl SpineModel {
+    /// One Jacobian-vector product at (x, u) along (dx, du), by forward-mode AD on `Dual<1>`
+    /// numbers through the same generic code as the Jacobians (exact to rounding): what an
+    /// FMU's directional derivatives return. Panics if a vector's length is not the model's.
+    pub fn directional_derivatives(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        dx: &[f64],
+        du: &[f64],
+        want: TangentOutputs,
+    ) -> Tangents {
+        let (ns, nc) = (self.n_states(), self.n_cables());
+        assert!(
+            x.len() == ns && dx.len() == ns && u.len() == nc && du.len() == nc,
+            "directional_derivatives: x, dx need {ns} entries and u, du {nc}"
+        );
+        let seed =
+            |v: &[f64], d: &[f64]| -> Vec<Dual<1>> { v.iter().zip(d).map(|(&v, &d)| Dual { v, d: [d] }).collect() };
+        let (xs, us) = (seed(x, dx), seed(u, du));
+        let zero = Dual { v: 0.0, d: [0.0] };
+        let tangent = |v: &[Dual<1>]| v.iter().map(|q| q.d[0]).collect::<Vec<f64>>();
+        let mut out = Tangents::default();
+        if want.tensions {
+            let mut t = vec![zero; nc];
+            self.tensions(&xs, &us, &mut t);
+            out.tensions = tangent(&t);
+        }
+        if want.cable_lengths {
+            let mut l = vec![zero; nc];
+            self.cable_lengths(&xs, &mut l);
+            out.cable_lengths = tangent(&l);
+        }
+        if want.derivative {
+            let mut xd = vec![zero; ns];
+            self.derivative(&xs, &us, &mut xd);
+            out.derivative = tangent(&xd);
+        }
+        out
+    }
+}

@@ -40,7 +40,7 @@ mod tracking;
 mod trig;
 
 pub use error::{DivergenceCause, SpineError};
-pub use jacobian::Linearization;
+pub use jacobian::{Linearization, TangentOutputs, Tangents};
 pub use layout::StateLayout;
 pub use model::{MAX_CABLES, MAX_STATES, SpineModel};
 pub use noise::Disturbance;

@@ -19,7 +19,7 @@ RESULT_KEYS = (
 #: The baselines a ``result.json`` compares a learned policy with, per task.
 RESULT_BASELINES = {
     "bend2d": ("feedforward", "reference-mpc", "smoothing-mpc"),
-    "bend3d": ("feedforward", "reference-mpc"),
+    "bend3d": ("feedforward", "reference-mpc", "smoothing-mpc"),
 }
 
 
@@ -69,10 +69,11 @@ def policy_table(results: dict[str, dict]) -> str:
     for task, r in results.items():
         p = r["policy"]
         minutes = r["train_wall_time_s"] / 60
+        mode = r.get("env_kwargs", {}).get("action_mode", "normalized")
         lines.append(
             f"| {task} | {r['algo'].upper()} (`policies/{task}`) | {_length(p['top_rms_position_error_m'])} "
             f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {p['inference']} "
-            f"| {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min (`make train-{task}`) |"
+            f"| {mode} actions, {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min (`make train-{task}`) |"
         )
         for name in RESULT_BASELINES[task]:
             b = r[name]
