@@ -13,7 +13,7 @@
 //! * `Controller`: the controllers crate's built-in policies (`reference-mpc`, ...).
 //! * `run_episode`, `summarize`, `compute_metrics` ([`bench`]): the benchmark's episodes,
 //!   for every kind of policy, through the controllers crate's runner.
-//! * `StateLayout` ([`layout`]): the core's state layout (which index is which vertebra's what).
+//! * `StateLayout` (`layout`): the core's state layout (which index is which vertebra's what).
 //!
 //! Every core error becomes a Python exception in one place (`errors::to_py`); nothing
 //! here panics across the FFI boundary.
@@ -571,7 +571,7 @@ impl PyBendTask {
 }
 
 /// N bending episodes stepped together in Rust (the native vector environment's core), large
-/// batches split across cores ([`batch`]). Truncation after `max_episode_steps` is counted
+/// batches split across cores (`batch`). Truncation after `max_episode_steps` is counted
 /// here; the autoreset is driven from Python.
 #[pyclass(name = "BendTaskBatch", module = "ultraspine._core")]
 pub struct PyBendTaskBatch {
