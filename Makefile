@@ -7,8 +7,13 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 export CARGO_TERM_COLOR ?= never
+# The Python suites run on every core (pytest-xdist), one test file per worker so that a
+# file's module fixtures (trained models, FMU builds) are made once; the slowest tests are
+# listed at the end of each run.
+PYTEST_WORKERS ?= 2
+PYTEST := $(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadfile --durations=8
 
-.PHONY: all demo test test-fast lint lint-python test-rust bench venv venv-test fmu clean
+.PHONY: all demo test test-fast lint lint-rust lint-python test-rust bench venv venv-test fmu clean
 
 all: test
 
@@ -27,12 +32,14 @@ $(VENV)/.installed-test: $(REQUIREMENTS) $(VENV)/.installed
 	$(PY) -m pip install --quiet --disable-pip-version-check $(foreach r,$(REQUIREMENTS),-r $(r))
 	touch $@
 
-lint: lint-python
+lint: lint-rust lint-python
+
+# One clippy and one rustdoc over the whole workspace (the pyo3 crate included): a single
+# feature resolution, so every dependency is checked once.
+lint-rust:
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --all-targets -- -D warnings
-	$(CARGO) clippy -p ultraspine-env --all-targets -- -D warnings
-	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace --exclude ultraspine-env
-	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps -p ultraspine-env
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace
 
 # ruff (lint and format) on every Python file; the extension's stubs against the built module.
 PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples
@@ -41,20 +48,32 @@ lint-python: venv-test env-develop
 	$(VENV)/bin/ruff format --check --config env/pyproject.toml $(PY_SOURCES)
 	cd env/python && ../../$(PY) -m mypy.stubtest ultraspine._core
 
+# Every crate's tests in one build, the extension crate's unit tests included (linked against
+# libpython: its `extension-module` feature is off outside maturin).
 test-rust:
-	$(CARGO) test
+	$(CARGO) test --workspace
 
 # Component fragments (FMUs, controllers, ...) add their targets and test steps.
 -include $(sort $(wildcard mk/*.mk))
 
-test: lint test-rust $(EXTRA_TESTS)
+# `make test`: the Rust gates and tests first, with the virtualenv's install (mostly download
+# and unpacking; torch alone is ~3 GB) running beside them in the background, then the Python
+# gates and suites. The install's output is shown when it ends, and either failure fails the
+# target.
+test:
+	@mkdir -p $(OUT)
+	$(MAKE) venv-test > $(OUT)/venv-install.log 2>&1 & venv=$$!; \
+	$(MAKE) lint-rust test-rust $(EXTRA_RUST_TESTS); rust=$$?; \
+	wait $$venv; installed=$$?; echo "--- make venv-test:"; cat $(OUT)/venv-install.log; \
+	test $$rust -eq 0 && test $$installed -eq 0
+	$(MAKE) lint-python $(EXTRA_TESTS)
 
 # The quick tier: the Rust tests and every Python test not marked `slow` (Ray, RLlib,
 # training, subprocess batteries), with the build done: a few minutes on 2 cores.
 test-fast: test-rust $(EXTRA_FAST_TESTS)
 
 demo: fmu $(EXTRA_DEMOS)
-	$(CARGO) run --release -p ultraspine-core --example feedforward -- $(OUT)/feedforward
+	$(CARGO) run --profile optimized -p ultraspine-core --example feedforward -- $(OUT)/feedforward
 	@cat $(OUT)/report.md
 	@echo "wrote $(OUT)/report.md, $(OUT)/<task>/ (JSON, trajectories, figures), $(OUT)/feedforward/*.csv and dist/fmi{2,3}/UltraSpine{2D,3D}.fmu"
 

@@ -22,10 +22,10 @@ results-controllers:
 
 # Hooks of the root Makefile: `make test` runs the heavy closed-loop checks in release too
 # (the debug suite runs with `cargo test`), `make bench` the controllers' benchmark.
-EXTRA_TESTS += test-controllers-heavy
+EXTRA_RUST_TESTS += test-controllers-heavy
 EXTRA_BENCHES += bench-controllers
 
 .PHONY: test-controllers-heavy
 # The ten-seed noise statistics of acc2017 (6 minutes) run in test-controllers-release only.
 test-controllers-heavy:
-	$(CARGO) test --profile heavy-test -p ultraspine-controllers -- --ignored --skip over_ten_seeds
+	$(CARGO) test --profile optimized -p ultraspine-controllers -- --ignored --skip over_ten_seeds

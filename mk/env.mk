@@ -5,13 +5,13 @@
 
 # maturin builds the `ultraspine` package (Rust extension + Python sources) into the venv.
 env-develop: venv
-	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet -m env/Cargo.toml
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --profile optimized --quiet -m env/Cargo.toml
 
 test-env: env-develop venv-test
-	OMP_NUM_THREADS=1 $(PY) -m pytest -q env/tests
+	OMP_NUM_THREADS=1 $(PYTEST) env/tests
 
 test-env-fast: env-develop venv-test
-	OMP_NUM_THREADS=1 $(PY) -m pytest -q -m "not slow" env/tests
+	OMP_NUM_THREADS=1 $(PYTEST) -m "not slow" env/tests
 
 bench-env: env-develop venv-test
 	$(PY) env/bench/bench_env.py --out $(OUT)/bench_env.json
@@ -23,14 +23,8 @@ train-bend2d: env-develop venv-test
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 2000000 --seed 1 --out $(OUT)/bend2d-stage2 --resume $(OUT)/bend2d-stage1/ppo_bend2d.zip --learning-rate 1e-4
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1500000 --seed 2 --out env/policies/bend2d --resume $(OUT)/bend2d-stage2/ppo_bend2d.zip --learning-rate 5e-5
 
-EXTRA_TESTS += test-env-rust test-env
+EXTRA_TESTS += test-env
 EXTRA_FAST_TESTS += test-env-fast
-
-# The extension crate's own Rust unit tests (env/src/mlp.rs, ...): without the
-# extension-module feature the test binary links libpython, as a normal program must.
-.PHONY: test-env-rust
-test-env-rust:
-	$(CARGO) test -p ultraspine-env --no-default-features --lib
 EXTRA_BENCHES += bench-env
 EXTRA_DEMOS += env-develop
 

@@ -15,14 +15,18 @@
 # The binary is linked against glibc $(FMU_GLIBC) (2.17: CentOS 7 / manylinux2014, what most
 # Linux importers still run on) by cargo-zigbuild with zig from PyPI, so that it loads on
 # older distributions than the build machine. `make fmu FMU_GLIBC=` builds against the
-# machine's glibc with plain cargo (no toolchain needed).
+# machine's glibc with plain cargo (no toolchain needed). Both tools come from PyPI as
+# prebuilt binaries into the venv (`cargo install cargo-zigbuild` would compile it, about two
+# minutes of a fresh machine's `make demo`); cargo finds `cargo-zigbuild` on PATH. Checked
+# with `pip index versions NAME` (Dec 2026): cargo-zigbuild's newest wheel is 0.24.1, and it
+# links the FMUs against GLIBC_2.17 with this zig.
 FMU_GLIBC ?= 2.17
 ZIGLANG_VERSION := 0.17.1
-CARGO_ZIGBUILD_VERSION := 0.25.0
+CARGO_ZIGBUILD_VERSION := 0.24.1
 
 fmu-toolchain: venv
-	$(PY) -m pip show ziglang >/dev/null 2>&1 || $(PY) -m pip install --quiet ziglang==$(ZIGLANG_VERSION)
-	$(CARGO) zigbuild --version >/dev/null 2>&1 || $(CARGO) install --locked cargo-zigbuild --version $(CARGO_ZIGBUILD_VERSION)
+	$(PY) -m pip show ziglang cargo-zigbuild >/dev/null 2>&1 || $(PY) -m pip install --quiet \
+		ziglang==$(ZIGLANG_VERSION) cargo-zigbuild==$(CARGO_ZIGBUILD_VERSION)
 
 # cargo-zigbuild runs zig as `python3 -m ziglang`: the venv's python comes first on PATH.
 ifneq ($(FMU_GLIBC),)
@@ -41,10 +45,10 @@ test-fmu-rust:
 
 # env-develop: test_mpc_through_fmu.py drives the FMU with the `ultraspine` extension's MPC.
 test-fmu-python: fmu venv-test env-develop
-	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PY) -m pytest -q fmu/tests/python
+	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PYTEST) fmu/tests/python
 
 test-fmu-python-fast: fmu venv-test env-develop
-	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PY) -m pytest -q -m "not slow" fmu/tests/python
+	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PYTEST) -m "not slow" fmu/tests/python
 
 test-fmu: test-fmu-rust test-fmu-python
 

@@ -94,10 +94,11 @@ def test_the_benchmark_runs_a_residual_python_policy_like_the_environment(tmp_pa
 
 
 def test_a_model_records_its_action_mode_and_is_refused_in_another(tmp_path, capsys):
-    """`ultraspine train --action-mode residual` records the mode beside the model; loading
-    it for another mode is refused, the benchmark observes and acts in the recorded one, and
-    resuming in another mode is refused."""
+    """`ultraspine train --action-mode residual` records the mode inside the model's zip;
+    loading it for another mode is refused, the benchmark observes and acts in the recorded
+    one and says where it found it, and resuming in another mode is refused."""
     import json
+    import zipfile
 
     from ultraspine.cli import main
     from ultraspine.policies import SB3Policy
@@ -125,10 +126,14 @@ def test_a_model_records_its_action_mode_and_is_refused_in_another(tmp_path, cap
         )
         == 0
     )
-    record = json.loads((out / "ppo_bend2d.env.json").read_text())
-    assert record == {"task": "bend2d", "env_kwargs": {"action_mode": "residual"}}
     model = out / "ppo_bend2d.zip"
-    assert SB3Policy(model, action_mode="residual").env_kwargs == {"action_mode": "residual"}
+    with zipfile.ZipFile(model) as z:
+        record = json.loads(z.read("ultraspine_env.json"))
+    assert record == {"task": "bend2d", "env_kwargs": {"action_mode": "residual"}}
+    assert not (out / "ppo_bend2d.env.json").exists()
+    loaded = SB3Policy(model, action_mode="residual")
+    assert loaded.env_kwargs == {"action_mode": "residual"}
+    assert loaded.env_record == "ppo_bend2d.zip:ultraspine_env.json"
     with pytest.raises(
         ValueError, match="trained with action_mode='residual'; it cannot act in action_mode='normalized'"
     ):
@@ -153,6 +158,7 @@ def test_a_model_records_its_action_mode_and_is_refused_in_another(tmp_path, cap
     )
     r = json.loads((bench / "bend2d" / "sb3-ppo_bend2d.json").read_text())
     assert r["env_kwargs"] == {"action_mode": "residual"}
+    assert r["env_record"] == "ppo_bend2d.zip:ultraspine_env.json"
     assert (
         main(
             [
@@ -195,3 +201,72 @@ def test_reference_inputs_ahead_are_an_optional_part_of_the_observation(env_id):
         warnings.simplefilter("always")
         check_env(gym.make(env_id, reference_input_lookahead=(0, 1)).unwrapped)
     assert [str(w.message) for w in caught] == []
+
+
+def _copy_shipped(task: str, into, *, record: bool = True):
+    """The shipped model of ``task`` with its normaliser and export, copied into ``into``;
+    ``record=False`` strips the action-mode record from the copy (a model trained elsewhere)."""
+    import shutil
+    import zipfile
+    from pathlib import Path
+
+    src = Path(__file__).resolve().parents[1] / "policies" / task
+    for name in (f"ppo_{task}.zip", "vecnormalize.pkl", f"ppo_{task}.mlp.npz"):
+        shutil.copy(src / name, into / name)
+    model = into / f"ppo_{task}.zip"
+    if not record:
+        with zipfile.ZipFile(model) as z:
+            members = [(i, z.read(i)) for i in z.infolist() if i.filename != "ultraspine_env.json"]
+        with zipfile.ZipFile(model, "w") as z:
+            for i, data in members:
+                z.writestr(i, data)
+    return model
+
+
+def test_a_model_copied_on_its_own_keeps_its_action_mode(tmp_path):
+    """The record travels inside the zip: the residual bend3d policy copied without any other
+    file still acts in the residual mode (in the default mode it would score 23.5 mm)."""
+    from ultraspine.bench import resolve
+
+    model = _copy_shipped("bend3d", tmp_path)
+    r = resolve(f"sb3:{model}", "bend3d")
+    assert r.info["env_kwargs"] == {"action_mode": "residual"}
+    assert r.info["env_record"] == "ppo_bend3d.zip:ultraspine_env.json"
+
+
+def test_an_older_models_record_beside_it_is_read_and_a_conflicting_one_refused(tmp_path):
+    import json
+
+    from ultraspine import learned
+    from ultraspine.policies import SB3Policy
+
+    model = _copy_shipped("bend3d", tmp_path, record=False)
+    bare = SB3Policy(model)
+    # A model that carries no record runs with the defaults, and says so.
+    assert (bare.env_kwargs, bare.env_record) == ({}, None)
+    beside = tmp_path / "ppo_bend3d.env.json"
+    beside.write_text(json.dumps({"task": "bend3d", "env_kwargs": {"action_mode": "residual"}}))
+    older = SB3Policy(model)
+    assert (older.env_kwargs, older.env_record) == ({"action_mode": "residual"}, str(beside))
+    learned.write_model_record(model, "bend3d", {"action_mode": "metres"})
+    with pytest.raises(ValueError, match="remove the stale ppo_bend3d.env.json"):
+        SB3Policy(model)
+    beside.unlink()
+    assert SB3Policy(model).env_kwargs == {"action_mode": "metres"}
+
+
+def test_a_malformed_record_or_archive_is_refused_naming_it(tmp_path):
+    import zipfile
+
+    from ultraspine import learned
+    from ultraspine.policies import SB3Policy
+
+    model = _copy_shipped("bend2d", tmp_path, record=False)
+    with zipfile.ZipFile(model, "a") as z:
+        z.writestr("ultraspine_env.json", '{"env_kwargs": {"action_mod": "residual"}}')
+    with pytest.raises(ValueError, match=r"ppo_bend2d.zip:ultraspine_env.json: env_kwargs must be an object with keys"):
+        SB3Policy(model)
+    junk = tmp_path / "junk.zip"
+    junk.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="junk.zip: not a stable-baselines3 model archive"):
+        learned.read_model_record(junk)

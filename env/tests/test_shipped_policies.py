@@ -62,11 +62,9 @@ from pathlib import Path
 from ultraspine.bench import resolve, run_policy
 src, task, inference = Path(sys.argv[1]), sys.argv[2], sys.argv[3]
 d = Path(tempfile.mkdtemp())
-# The model with everything that travels with it: its normaliser and, where it was trained in
-# another action mode, the NAME.env.json that records the mode.
-for f in (src, src.parent / "vecnormalize.pkl", src.with_name(src.stem + ".env.json")):
-    if f.exists():
-        shutil.copy(f, d / f.name)
+# The model and its normaliser: the action mode travels inside the model's zip.
+for f in (src, src.parent / "vecnormalize.pkl"):
+    shutil.copy(f, d / f.name)
 spec = f"sb3:{d / src.name}"
 r = resolve(spec, task, inference=inference)
 res = run_policy(task, spec, resolved=r)

@@ -100,7 +100,7 @@ fn build_library(glibc: Option<&str>) -> Result<PathBuf> {
             target_dir.join("release").join("libultraspine_fmu.so"),
         ),
         Some(v) => {
-            // cargo-zigbuild (crate registry) finds zig on PATH or as `python3 -m ziglang`
+            // cargo-zigbuild (PyPI, `make fmu-toolchain`) finds zig on PATH or as `python3 -m ziglang`
             // (PyPI `ziglang`); the `.2.17` suffix selects the glibc version to link against.
             let triple = "x86_64-unknown-linux-gnu";
             let target = format!("{triple}.{v}");
@@ -122,7 +122,7 @@ fn build_library(glibc: Option<&str>) -> Result<PathBuf> {
         }
     };
     let what = if glibc.is_some() {
-        "cargo zigbuild (install: cargo install cargo-zigbuild; pip install ziglang)"
+        "cargo zigbuild (install: pip install cargo-zigbuild ziglang, or make fmu-toolchain)"
     } else {
         "cargo"
     };

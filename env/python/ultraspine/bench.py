@@ -196,6 +196,7 @@ def _learned(spec: str, policy: Any, observer: Any, kind: str, obs_shape, act_sh
         info["inference_fallback_reason"] = policy.fallback_reason
     if kind == "sb3":
         info["normalizer"] = None if policy.normalizer_path is None else str(policy.normalizer_path)
+        info["env_record"] = policy.env_record
     runner = policy.native if policy.native is not None else policy
     return Resolved(spec, runner, spec, observer, kind=kind, info=info)
 

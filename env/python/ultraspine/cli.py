@@ -101,11 +101,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     n_envs = args.n_envs if args.n_envs else (PPO_ENVS if args.algo == "ppo" else 1)
     env_kwargs = {"action_mode": args.action_mode}
     if args.resume:
-        from .learned import check_action_mode, metadata_path, read_metadata
+        from .learned import check_action_mode, read_model_record
 
         try:
-            check_action_mode(read_metadata(metadata_path(args.resume)), args.action_mode, str(args.resume))
-        except ValueError as e:
+            check_action_mode(read_model_record(args.resume)[0], args.action_mode, str(args.resume))
+        except (ValueError, OSError) as e:
             print(f"ultraspine train: error: {e} (give the same --action-mode to resume)", file=sys.stderr)
             return 2
     venv = VecMonitor(
@@ -155,9 +155,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     wall = time.time() - t0
     path = out / f"{args.algo}_{args.task}.zip"
     model.save(path)
-    from .learned import metadata_path, write_metadata
+    from .learned import write_model_record
 
-    write_metadata(metadata_path(path), args.task, env_kwargs)
+    write_model_record(path, args.task, env_kwargs)
     if isinstance(venv, VecNormalize):
         venv.save(str(out / "vecnormalize.pkl"))
     venv.close()

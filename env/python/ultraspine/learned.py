@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -268,38 +269,93 @@ def is_current(header: dict[str, Any], model_sha: str, normalizer_sha: str | Non
     )
 
 
-#: The environment kwargs a model was trained with, stored beside it by ``ultraspine train``
-#: (SB3: ``NAME.env.json`` beside ``NAME.zip``; RLlib: ``ultraspine_env.json`` in the checkpoint).
+#: The environment kwargs a model was trained with, recorded by ``ultraspine train``: inside an
+#: SB3 model's ``.zip`` as an extra member (SB3's loader reads only its own members and ignores
+#: it) and as a file in an RLlib checkpoint. Inside the zip, the record travels with the model:
+#: a model copied on its own still acts in the mode it was trained in (a residual policy
+#: evaluated in the default mode scores 23.5 mm on bend3d instead of 0.898 mm).
+RECORD_NAME = "ultraspine_env.json"
+
 #: Only the kwargs that change what a policy sees or does are recorded.
 RECORDED_KWARGS = ("action_mode", "residual_scale", "reference_lookahead", "reference_input_lookahead", "action_margin")
 
 
 def metadata_path(model_path: str | Path) -> Path:
-    """Where the environment kwargs of an SB3 model are recorded: ``NAME.env.json``."""
+    """``NAME.env.json`` beside ``NAME.zip``: where models trained before the record moved into
+    the zip keep it; still read (:func:`read_model_record`), no longer written."""
     p = Path(model_path)
     return p.with_name(p.stem + ".env.json")
 
 
-def write_metadata(path: str | Path, task: str, env_kwargs: dict[str, Any]) -> None:
-    """Record the task and the (recorded) environment kwargs a model was trained with."""
+def _record_text(task: str, env_kwargs: dict[str, Any]) -> str:
     kept = {k: (list(v) if isinstance(v, tuple) else v) for k, v in env_kwargs.items() if k in RECORDED_KWARGS}
-    Path(path).write_text(json.dumps({"task": task, "env_kwargs": kept}, indent=2, sort_keys=True) + "\n")
+    return json.dumps({"task": task, "env_kwargs": kept}, indent=2, sort_keys=True) + "\n"
+
+
+def write_metadata(path: str | Path, task: str, env_kwargs: dict[str, Any]) -> None:
+    """Record the task and the (recorded) environment kwargs in a file (an RLlib checkpoint's
+    :data:`RECORD_NAME`)."""
+    Path(path).write_text(_record_text(task, env_kwargs))
+
+
+def write_model_record(model_path: str | Path, task: str, env_kwargs: dict[str, Any]) -> None:
+    """Record the task and environment kwargs inside an SB3 model's zip, replacing an older
+    record."""
+    path = Path(model_path)
+    with zipfile.ZipFile(path) as z:
+        members = [(info, z.read(info)) for info in z.infolist() if info.filename != RECORD_NAME]
+    tmp = path.with_name(path.name + ".tmp")
+    with zipfile.ZipFile(tmp, "w") as z:
+        for info, data in members:
+            z.writestr(info, data)
+        z.writestr(zipfile.ZipInfo(RECORD_NAME, date_time=(1980, 1, 1, 0, 0, 0)), _record_text(task, env_kwargs))
+    tmp.replace(path)
+
+
+def _parse_record(text: str, where: str) -> dict[str, Any]:
+    try:
+        record = json.loads(text)
+        kwargs = record["env_kwargs"]
+    except (json.JSONDecodeError, KeyError, TypeError) as e:
+        raise ValueError(f"{where}: not an ultraspine environment record ({e})") from e
+    if not isinstance(kwargs, dict) or set(kwargs) - set(RECORDED_KWARGS):
+        raise ValueError(f"{where}: env_kwargs must be an object with keys among {', '.join(RECORDED_KWARGS)}")
+    return kwargs
 
 
 def read_metadata(path: str | Path) -> dict[str, Any]:
-    """The recorded environment kwargs (empty for a model without a record: the defaults);
-    ValueError for a record that is not one."""
+    """The environment kwargs recorded in a file (empty when there is none: the defaults);
+    ValueError for a file that is not a record."""
     path = Path(path)
     if not path.is_file():
         return {}
+    return _parse_record(path.read_text(), str(path))
+
+
+def read_model_record(model_path: str | Path) -> tuple[dict[str, Any], str | None]:
+    """The environment kwargs an SB3 model was trained with and where they were found: the
+    record inside its zip, or an older model's ``NAME.env.json``; ``({}, None)`` for a model
+    that carries none (trained elsewhere: the environment's defaults). ValueError for an
+    unreadable record, or for two records that disagree."""
+    path = Path(model_path)
+    inside = None
     try:
-        record = json.loads(path.read_text())
-        kwargs = record["env_kwargs"]
-    except (json.JSONDecodeError, KeyError, TypeError) as e:
-        raise ValueError(f"{path}: not an ultraspine environment record ({e})") from e
-    if not isinstance(kwargs, dict) or set(kwargs) - set(RECORDED_KWARGS):
-        raise ValueError(f"{path}: env_kwargs must be an object with keys among {', '.join(RECORDED_KWARGS)}")
-    return kwargs
+        with zipfile.ZipFile(path) as z:
+            if RECORD_NAME in z.namelist():
+                inside = _parse_record(z.read(RECORD_NAME).decode("utf-8"), f"{path}:{RECORD_NAME}")
+    except zipfile.BadZipFile as e:
+        raise ValueError(f"{path}: not a stable-baselines3 model archive ({e})") from e
+    beside_path = metadata_path(path)
+    beside = read_metadata(beside_path) if beside_path.is_file() else None
+    if inside is not None and beside is not None and inside != beside:
+        raise ValueError(
+            f"{path} records env_kwargs {inside} but {beside_path} says {beside}; remove the stale {beside_path.name}"
+        )
+    if inside is not None:
+        return inside, f"{path.name}:{RECORD_NAME}"
+    if beside is not None:
+        return beside, str(beside_path)
+    return {}, None
 
 
 def check_action_mode(recorded: dict[str, Any], wanted: str | None, where: str) -> None:
@@ -362,6 +418,9 @@ __all__ = [
     "RECORDED_KWARGS",
     "metadata_path",
     "write_metadata",
+    "write_model_record",
     "read_metadata",
+    "read_model_record",
+    "RECORD_NAME",
     "check_action_mode",
 ]

@@ -138,8 +138,10 @@ class SB3Policy:
     ``action_shape``.
 
     ``action_mode``: if given, the mode the caller will act in; a model trained in another
-    (recorded in ``NAME.env.json`` by ``ultraspine train``) is refused with a ValueError.
-    ``env_kwargs`` holds the recorded kwargs (the benchmark observes with them).
+    (recorded inside the model's zip by ``ultraspine train``, or in an older model's
+    ``NAME.env.json``) is refused with a ValueError. ``env_kwargs`` holds the recorded kwargs
+    (the benchmark observes with them), ``env_record`` where they were found (None: the model
+    carries no record and runs with the environment's defaults).
 
     ``normalizer``: the ``vecnormalize.pkl`` to use; by default :func:`find_normalizer`
     looks beside the model and in the RL Baselines3 Zoo layout, and refuses a model whose
@@ -165,8 +167,11 @@ class SB3Policy:
         self.name = f"sb3:{path}"
         self.path = path
         #: The environment kwargs the model was trained with (``ultraspine train`` records
-        #: them in ``NAME.env.json``; none recorded: the defaults).
-        self.env_kwargs: dict = learned.read_metadata(learned.metadata_path(path))
+        #: them inside the zip; none recorded: the defaults), and where that record was found
+        #: (None: the model carries none).
+        self.env_kwargs: dict
+        self.env_record: str | None
+        self.env_kwargs, self.env_record = learned.read_model_record(path)
         learned.check_action_mode(self.env_kwargs, action_mode, str(path))
         self.normalizer_path: Path | None = find_normalizer(path, normalizer)
         self.native = None

@@ -8,11 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .learned import RECORD_NAME
 from .raycluster import require_ray
 
 #: The record of the environment kwargs inside an RLlib checkpoint (see
 #: :data:`ultraspine.learned.RECORDED_KWARGS`).
-RLLIB_METADATA = "ultraspine_env.json"
+RLLIB_METADATA = RECORD_NAME
 
 #: Where the pieces sit in an algorithm checkpoint (``Algorithm.save_to_path``).
 MODULE_SUBDIR = ("learner_group", "learner", "rl_module")
