@@ -2,7 +2,10 @@
 //! and how much a 1-ulp perturbation of the state after every control period moves the closed
 //! loop (issue 11).
 //!
-//! `cargo run --release -p ultraspine-controllers --example qp_accuracy [-- TASK [N]]`
+//! `cargo run --release -p ultraspine-controllers --example qp_accuracy [-- TASK [N]]`; the
+//! environment variables `TOL` (solver tolerance), `POLISH=0` (no polish) and `REFINE=1`
+//! (clarabel's iterative refinement on) change the default configuration, e.g.
+//! `POLISH=0 REFINE=1` is the smoothing MPC before the polish (issue 11).
 
 use std::time::Instant;
 
@@ -16,6 +19,12 @@ fn run(task: &Task, nudge: bool, tight: bool) -> (f64, f64, f64, f64, f64, f64) 
     let mut config = SmoothingMpcConfig::default();
     if let Ok(t) = std::env::var("TOL") {
         config.solver.tolerance = t.parse().unwrap();
+    }
+    if std::env::var("POLISH").is_ok_and(|v| v == "0") {
+        config.polish = false;
+    }
+    if std::env::var("REFINE").is_ok_and(|v| v == "1") {
+        config.solver.iterative_refinement = true;
     }
     let mut mpc = SmoothingMpc::new(task, config).unwrap();
     let mut spine = Spine::with_state(task.params().clone(), task.initial_state()).unwrap();

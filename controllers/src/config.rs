@@ -429,6 +429,8 @@ pub fn acc2017() -> SmoothingMpcConfig {
         weight_floor: 0.0,
         shrink_at_end: true,
         sqp_iterations: 1,
+        // The LP path does not polish (it solves the original's LP as the original did).
+        polish: false,
         solver: SolverOptions {
             max_iter: 200,
             time_limit_s: 30.0,

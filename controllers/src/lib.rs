@@ -45,6 +45,7 @@ mod error;
 mod legacy;
 mod mpc;
 mod policy;
+mod polish;
 mod qp;
 mod reference_mpc;
 mod runner;

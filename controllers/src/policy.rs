@@ -90,8 +90,9 @@ pub struct Diagnostics {
     pub status: SolveStatus,
     /// Interior-point iterations (0 for baselines).
     pub iterations: u32,
-    /// Time spent in the QP solver's iterations, s (0 for baselines). Excludes the solver's
-    /// one-off setup (clarabel's own `solve_time` includes it), see `setup_time_s`.
+    /// Time spent in the QP solver's iterations and its polish (if any), s (0 for baselines).
+    /// Excludes the solver's one-off setup (clarabel's own `solve_time` includes it), see
+    /// `setup_time_s`.
     pub solve_time_s: f64,
     /// Time spent building or updating the QP data in this call (assembly, clarabel's setup
     /// or in-place update), s (0 for baselines). Absent in older records: 0.
@@ -105,6 +106,12 @@ pub struct Diagnostics {
     /// Largest soft-constraint slack of the accepted plan (0 if none or no QP), in the
     /// constraint's units (m or rad).
     pub max_slack: f64,
+    /// Whether the accepted plan is the active-set polish of the interior point's solution
+    /// (the QP's optimum to round-off; the smoothing MPC, see `SmoothingMpcConfig::polish`).
+    /// False when the policy does not polish, or when the polish was refused and the
+    /// interior point's solution was applied. Absent in older records: false.
+    #[serde(default)]
+    pub polished: bool,
 }
 
 impl Diagnostics {
@@ -118,6 +125,7 @@ impl Diagnostics {
             act_time_s,
             fallback: false,
             max_slack: 0.0,
+            polished: false,
         }
     }
 }

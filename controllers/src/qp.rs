@@ -10,6 +10,7 @@ use clarabel::solver::{DefaultSettings, DefaultSettingsBuilder, DefaultSolver, I
 
 use crate::error::ControlError;
 use crate::policy::SolveStatus;
+use crate::polish::{CscRef, PolishOutcome, QpRef, polish};
 
 /// Solver options shared by the MPC policies (the `[solver]` table of a configuration file).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -260,6 +261,16 @@ impl Pattern {
     fn matrix(&self, nzval: Vec<f64>) -> CscMatrix<f64> {
         CscMatrix::new(self.m, self.n, self.colptr.clone(), self.rowval.clone(), nzval)
     }
+
+    fn view<'a>(&'a self, vals: &'a [f64]) -> CscRef<'a> {
+        CscRef {
+            n_rows: self.m,
+            n_cols: self.n,
+            colptr: &self.colptr,
+            rowval: &self.rowval,
+            vals,
+        }
+    }
 }
 
 /// A QP as clarabel data (for fresh solves and inspection).
@@ -321,6 +332,15 @@ pub(crate) struct QpSolver {
     solver: DefaultSolver<f64>,
     /// Setup time of the data the next solve sees (construction or last update), s.
     setup_time_s: f64,
+    /// The last solution: clarabel's, or its polish if one was accepted.
+    x: Vec<f64>,
+}
+
+/// Result of [`QpSolver::polish`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PolishInfo {
+    pub outcome: PolishOutcome,
+    pub time_s: f64,
 }
 
 impl QpSolver {
@@ -348,6 +368,7 @@ impl QpSolver {
             n_eq: asm.n_eq,
             solver,
             setup_time_s: t0.elapsed().as_secs_f64(),
+            x: Vec::new(),
         })
     }
 
@@ -378,6 +399,7 @@ impl QpSolver {
         self.solver.solve();
         let solve_time_s = t0.elapsed().as_secs_f64();
         let s = &self.solver.solution;
+        self.x.clone_from(&s.x);
         SolveInfo {
             status: SolveStatus::from_clarabel(s.status),
             iterations: s.iterations,
@@ -386,8 +408,28 @@ impl QpSolver {
         }
     }
 
+    /// The last solution (polished if [`QpSolver::polish`] accepted its polish).
     pub fn x(&self) -> &[f64] {
-        &self.solver.solution.x
+        &self.x
+    }
+
+    /// Polish the last solve's solution to the exact optimum of its active set (see
+    /// [`crate::polish`]); if accepted, [`QpSolver::x`] is the polished point.
+    pub fn polish(&mut self) -> PolishInfo {
+        let t0 = std::time::Instant::now();
+        let s = &self.solver.solution;
+        let qp = QpRef {
+            p: self.p_pattern.view(&self.p_vals),
+            q: &self.q,
+            a: self.a_pattern.view(&self.a_vals),
+            b: &self.b,
+            n_eq: self.n_eq,
+        };
+        let outcome = polish(&qp, &s.x, &s.s, &s.z, &mut self.x);
+        PolishInfo {
+            outcome,
+            time_s: t0.elapsed().as_secs_f64(),
+        }
     }
 
     pub fn problem(&self) -> QpProblem {

@@ -571,6 +571,7 @@ impl ReferenceMpc {
                 act_time_s: elapsed(t0),
                 fallback: !solved,
                 max_slack,
+                polished: false,
             },
             None => Diagnostics {
                 status: crate::policy::SolveStatus::NumericalTrouble,
@@ -580,6 +581,7 @@ impl ReferenceMpc {
                 act_time_s: elapsed(t0),
                 fallback: true,
                 max_slack: 0.0,
+                polished: false,
             },
         };
         Ok(Action {

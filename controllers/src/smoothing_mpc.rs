@@ -30,7 +30,10 @@
 //! solves it in shifted and scaled variables (states from the reference, inputs from
 //! u_{t−1}, slacks in units of their price; the same optimum, see `Scaling`), without which
 //! its stopping tolerance left the applied inputs up to 3.6 mm from the optimum and the closed
-//! loop changed by 2 mm under one-ulp perturbations of the state (issue 11).
+//! loop changed by 2 mm under one-ulp perturbations of the state (issue 11), and the
+//! interior point's solution is polished to the exact optimum of its active set
+//! ([`crate::polish`]): the applied inputs are the QP's optimum to ~1e-8 m whatever the
+//! solver's tolerance and refinement settings.
 //!
 //! Two additions to the seed, both needed on the physical model (measured on `bend3d-paper`:
 //! without them the top vertebra's RMS error is 3.2 cm, with them 0.25 cm at T_min = 1 N and
@@ -69,6 +72,7 @@ use crate::error::ControlError;
 use crate::legacy::acc2017::Acc2017Lp;
 use crate::mpc::{AffineModel, MpcCore};
 use crate::policy::{Action, Diagnostics, Observation, Policy, SolveStatus, elapsed};
+use crate::polish::PolishOutcome;
 use crate::qp::{Assembly, QpProblem, QpSolver, SolverOptions};
 
 /// Which optimisation problem the smoothing MPC solves.
@@ -160,9 +164,17 @@ pub struct SmoothingMpcConfig {
     /// 2 passes 0.40 / 0.51 cm against 0.37 / 0.42 cm, at twice the time: re-linearising at the
     /// new inputs, where cables are slacker, loses their gradients.
     pub sqp_iterations: usize,
-    /// Solver options. Default: [`SolverOptions::default`] (5 s time limit). Iterative
-    /// refinement stays on: off saves 15 % of a 3D step's instructions, but the solution then
-    /// differs from the refined one by 5e-5 (test `updated_equals_fresh`), beyond tolerance.
+    /// Polish every interior-point solution to the exact optimum of its active set
+    /// ([`crate::polish`]; refused polishes keep the interior point and show as
+    /// `Diagnostics::polished == false`). Default true: see the module docs.
+    pub polish: bool,
+    /// Solver options. Default: [`SolverOptions::default`] (5 s time limit) without clarabel's
+    /// iterative refinement: with the polish the applied optimum does not depend on it (the
+    /// interior point only has to find the active set), and off saves ~20 % of the solve
+    /// time of a 3D step (measured on `bend3d-paper`, n = 3: 60 against 79 ms per step,
+    /// polish 7 ms). Without the polish, keep it on: the solution then differs from the
+    /// refined one by 5e-5 (test `updated_equals_fresh`). A `[solver]` table that omits the
+    /// key takes [`SolverOptions::default`]'s (on): slower, the same optimum.
     pub solver: SolverOptions,
 }
 
@@ -190,7 +202,11 @@ impl Default for SmoothingMpcConfig {
             weight_floor: 0.0,
             shrink_at_end: true,
             sqp_iterations: 1,
-            solver: SolverOptions::default(),
+            polish: true,
+            solver: SolverOptions {
+                iterative_refinement: false,
+                ..SolverOptions::default()
+            },
         }
     }
 }
@@ -400,12 +416,16 @@ impl SmoothingMpc {
 ///   is 1 instead of 1e7 (its constraint coefficients become 1e-7: the same rows).
 ///
 /// With the implied bounds on the epigraph variables τ_k (see [`assemble`]) this is the whole
-/// change: measured on `bend3d-paper` (n = 3) against a fresh clarabel solve of the same QP at
-/// tolerance 1e-12, the applied input is within 1.2e-4 m at every step (3.6e-3 m before; most
-/// steps ~2e-6 m), in 13.5 interior-point iterations per step (17.2 before, with the former
-/// slack price 1e3; 15.1 scaled at 1e3, where the worst input was 5.1e-5 m off), and moving the state by one ulp after every control period moves the
-/// closed loop's top RMS by 1.8e-9 m (2.2e-3 m before;
-/// `controllers/tests/qp_accuracy.rs`). No term was dropped: the smallest, the w8 term of
+/// change of variables: measured on `bend3d-paper` (n = 3) against a fresh clarabel solve of
+/// the same QP at tolerance 1e-12, the interior point's input was within 1.2e-4 m at every
+/// step (3.6e-3 m before; median 5.7e-7 m), in 13.5 interior-point iterations per step (17.2
+/// before, with the former slack price 1e3). The rest is the inputs' weak curvature (2 ε ·
+/// `cost_scale`): the polish ([`crate::polish`], [`SmoothingMpcConfig::polish`]) then solves
+/// the interior point's active set exactly, and the applied input is within 5.7e-8 m of the
+/// reference at every step (median 1.4e-8 m; two tight references of different clarabel
+/// settings differ by up to 1.2e-7 m), and moving the state by one ulp after every control
+/// period moves the closed loop's top RMS by 1e-15 m (1.8e-9 m without the polish, 2.2e-3 m
+/// before the scaling; `controllers/tests/qp_accuracy.rs`). No term was dropped: the smallest, the w8 term of
 /// ‖u_k − u_{k−1}‖∞ at a normalised price of 1e-14, moves the optimum by at most
 /// 2 √N 1e-14 / (2 ε) ≈ 3e-8 m (its gradient over the regulariser's curvature), which is
 /// above the double-precision round-off of the inputs (≈ 3e-17 m).
@@ -697,6 +717,7 @@ impl Policy for SmoothingMpc {
         }
         let mut info = None;
         let mut solved = false;
+        let mut polished = false;
         let mut lin_u = self.core.u_prev.clone();
         // The solution of the last pass that solved (a later failing pass does not spoil it).
         let mut sol: Vec<f64> = Vec::new();
@@ -718,13 +739,20 @@ impl Policy for SmoothingMpc {
             self.scaling
                 .apply(&self.config, &self.core, &mut self.asm, obs.task, obs.step);
             self.qp.update(&self.asm)?;
-            let i = self.qp.solve();
+            let mut i = self.qp.solve();
+            let mut pass_polished = false;
+            if self.config.polish && i.status.is_usable() {
+                let p = self.qp.polish();
+                i.solve_time_s += p.time_s;
+                pass_polished = matches!(p.outcome, PolishOutcome::Accepted { .. });
+            }
             let ok = i.status.is_usable() && self.qp.x().iter().all(|v| v.is_finite());
             if pass > 0 && !ok {
                 // Keep the previous pass's solution.
                 break;
             }
             solved = ok;
+            polished = pass_polished;
             info = Some(i);
             if !ok {
                 break;
@@ -761,6 +789,7 @@ impl Policy for SmoothingMpc {
                 act_time_s: elapsed(t0),
                 fallback: !solved,
                 max_slack,
+                polished: polished && solved,
             },
         })
     }

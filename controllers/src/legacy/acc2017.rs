@@ -330,6 +330,7 @@ impl Acc2017Lp {
                 act_time_s: elapsed(t0),
                 fallback: !solved,
                 max_slack: 0.0,
+                polished: false,
             },
         })
     }

@@ -294,6 +294,7 @@ impl Tcst2018Mpc {
                 act_time_s: elapsed(t0),
                 fallback: !solved,
                 max_slack: 0.0,
+                polished: false,
             },
         })
     }
