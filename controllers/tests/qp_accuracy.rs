@@ -100,7 +100,7 @@ fn closed_loop(task: &Task, steps: usize, nudge: bool, tight: bool) -> (f64, f64
 #[ignore = "heavy: 79 steps of the 3D n = 3 QP, each also solved at tolerance 1e-12; run in release"]
 fn smoothing_mpc_applies_the_optimum_of_its_qp() {
     let task = Task::new(TaskName::Bend3dPaper, 3).unwrap();
-    // Measured with the polish: MEASURED_WORST m at worst, median MEASURED_MEDIAN m (the tight
+    // Measured with the polish: 5.7e-8 m at worst, median 1.4e-8 m (the tight
     // references of two clarabel settings differ by up to 1.2e-7 m); 1.2e-4 m at worst
     // (median 5.7e-7 m) from the interior point alone at tolerance 1e-8, 3.6e-3 m before the
     // QP was solved in scaled variables.
@@ -114,7 +114,8 @@ fn smoothing_mpc_closed_loop_is_insensitive_to_one_ulp_state_perturbations() {
     let task = Task::new(TaskName::Bend3dPaper, 3).unwrap();
     let (plain, _) = closed_loop(&task, task.steps(), false, false);
     let (nudged, _) = closed_loop(&task, task.steps(), true, false);
-    // Measured: 1.8e-9 m (2.2e-3 m before: 0.37 cm → 0.59 cm).
+    // Measured: 1e-15 m with the polish (1.8e-9 m without; 2.2e-3 m before the scaling:
+    // 0.37 cm → 0.59 cm).
     assert!(
         (plain - nudged).abs() < 1e-6,
         "top RMS {plain} m, nudged by one ulp per period {nudged} m"
