@@ -29,11 +29,13 @@ EXTRA_BENCHES += bench-env
 EXTRA_DEMOS += env-develop
 
 # Reproduces env/policies/bend3d: PPO on the residual action mode (a correction around the
-# task's inverse-statics reference input), 8 native envs, torch on 1 thread, 3e6 steps, seed
-# 0: 59 minutes on this 2-core machine next to other jobs. Longer runs split into stages with
-# --resume (model and normaliser), as train-bend2d does.
+# task's inverse-statics reference input), 8 native envs, torch on 1 thread, in two stages
+# resumed from each other (model and normaliser): 3e6 steps at the default rate, seed 0
+# (59 minutes on this 2-core machine next to other jobs; 0.898 mm top RMS), then 1.5e6 at
+# lr 1e-4, seed 1 (31 minutes; 0.598 mm).
 train-bend3d: env-develop venv-test
-	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --action-mode residual --timesteps 3000000 --seed 0 --out env/policies/bend3d
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --action-mode residual --timesteps 3000000 --seed 0 --out $(OUT)/bend3d-stage1
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --action-mode residual --timesteps 1500000 --seed 1 --out env/policies/bend3d --resume $(OUT)/bend3d-stage1/ppo_bend3d.zip --learning-rate 1e-4
 
 # Act time of the shipped learned policies on the Rust inference path against torch, same run.
 .PHONY: bench-inference

@@ -6,6 +6,9 @@
 # work where Zoo's generic PPO defaults learn worse than a zero action: 8 environments,
 # observations and rewards normalised (VecNormalize, statistics saved in
 # <run>/<env>/vecnormalize.pkl) and a small initial exploration noise (log_std_init = -1).
+# Zoo takes environment kwargs on its command line only; the shipped action modes are:
+#   ultraspine/Bend2D-v0: --env-kwargs action_mode:"'normalized'"
+#   ultraspine/Bend3D-v0: --env-kwargs action_mode:"'residual'"
 ultraspine/Bend2D-v0:
   n_envs: 8
   n_timesteps: !!float 3000000
@@ -20,7 +23,7 @@ ultraspine/Bend2D-v0:
   policy_kwargs: "dict(log_std_init=-1.0)"
 ultraspine/Bend3D-v0:
   n_envs: 8
-  n_timesteps: !!float 1000000
+  n_timesteps: !!float 3000000
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0, 'gamma': 0.99}"
   n_steps: 512

@@ -21,8 +21,10 @@ PPO_DEFAULTS = dict(n_steps=512, batch_size=256, n_epochs=10, gamma=0.99, gae_la
 PPO_ENVS = 8
 PPO_LOG_STD_INIT = -1.0
 VECNORMALIZE = dict(norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=0.99)
-#: Steps of the shipped runs (bend2d: the first of its three stages).
-PPO_TIMESTEPS = {"bend2d": 3_000_000, "bend3d": 1_000_000}
+#: Steps of the first stage of the shipped runs (bend2d has three, bend3d two: mk/env.mk).
+PPO_TIMESTEPS = {"bend2d": 3_000_000, "bend3d": 3_000_000}
+#: The action mode each shipped policy was trained in (``--action-mode``).
+PPO_ACTION_MODE = {"bend2d": "normalized", "bend3d": "residual"}
 
 
 def zoo_hyperparams() -> str:
@@ -37,7 +39,10 @@ def zoo_hyperparams() -> str:
         "# work where Zoo's generic PPO defaults learn worse than a zero action: 8 environments,",
         "# observations and rewards normalised (VecNormalize, statistics saved in",
         "# <run>/<env>/vecnormalize.pkl) and a small initial exploration noise (log_std_init = -1).",
+        "# Zoo takes environment kwargs on its command line only; the shipped action modes are:",
     ]
+    for task, env_id in TASK_IDS.items():
+        lines.append(f"#   {env_id}: --env-kwargs action_mode:\"'{PPO_ACTION_MODE[task]}'\"")
     norm = "{" + ", ".join(f"'{k}': {v!r}" for k, v in VECNORMALIZE.items()) + "}"
     for task, env_id in TASK_IDS.items():
         lines += [
@@ -273,7 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--action-mode",
         choices=("normalized", "residual", "metres"),
         default="normalized",
-        help="the environments' action_mode (recorded beside the model; residual: a correction "
+        help="the environments' action_mode (recorded inside the model's zip; residual: a correction "
         "around the reference input)",
     )
     t.set_defaults(func=cmd_train)
