@@ -16,12 +16,14 @@ test-env-fast: env-develop venv-test
 bench-env: env-develop venv-test
 	$(PY) env/bench/bench_env.py --out $(OUT)/bench_env.json
 
-# Reproduces env/policies/bend2d: PPO, 8 native envs, torch on 1 thread, in three stages
-# (3e6 steps; 2e6 more at lr 1e-4; 1.5e6 more at lr 5e-5), about 36 minutes on 2 cores.
+# Reproduces env/policies/bend2d: PPO, 8 native envs, torch on 1 thread, in four stages, each
+# resumed from the last (model and normaliser): 3e6 steps; 2e6 more at lr 1e-4; 1.5e6 more at
+# lr 5e-5; 1e6 more at lr 2.5e-5 (top RMS 60 / 17.8 / 9.5 / 4.7 µm), about 41 minutes on 2 cores.
 train-bend2d: env-develop venv-test
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 3000000 --seed 0 --out $(OUT)/bend2d-stage1
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 2000000 --seed 1 --out $(OUT)/bend2d-stage2 --resume $(OUT)/bend2d-stage1/ppo_bend2d.zip --learning-rate 1e-4
-	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1500000 --seed 2 --out env/policies/bend2d --resume $(OUT)/bend2d-stage2/ppo_bend2d.zip --learning-rate 5e-5
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1500000 --seed 2 --out $(OUT)/bend2d-stage3 --resume $(OUT)/bend2d-stage2/ppo_bend2d.zip --learning-rate 5e-5
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1000000 --seed 3 --out env/policies/bend2d --resume $(OUT)/bend2d-stage3/ppo_bend2d.zip --learning-rate 2.5e-5
 
 EXTRA_TESTS += test-env
 EXTRA_FAST_TESTS += test-env-fast

@@ -136,7 +136,8 @@ pub struct SmoothingMpcConfig {
     /// horizon (an upper bound on each rest length, see the module docs). Default `Some(20.0)`:
     /// a margin of 1 cm of stretch (k = 2000 N/m), so that the §8 state noise does not slacken
     /// cables the linearisation assumes taut (measured on `bend3d-paper`, top RMS, no noise /
-    /// noise seeds 1, 2: T = 1 N 0.25 / 1.32 / 2.18 cm; T = 20 N 0.37 / 0.42 / 0.51 cm).
+    /// noise seeds 1, 2: T = 1 N 0.25 / 1.32 / 2.18 cm; T = 20 N 0.37 / 0.42 / 0.51 cm; measured
+    /// before the active-set polish, which moved the noisy loops by millimetres, not the choice).
     #[serde(with = "crate::config::optional")]
     pub taut_min_tension: Option<f64>,
     /// Price of the state-constraint slacks per m or rad of violation (before `cost_scale`).
@@ -144,7 +145,8 @@ pub struct SmoothingMpcConfig {
     /// noise the closed loop is the one of 1e3 to 4 digits, in 13.5 instead of 15.1
     /// interior-point iterations per step), and under the §8 noise, where the soft
     /// constraints do bind, it gives 0.41 / 0.57 / 0.41 cm top RMS on seeds 1-3 against
-    /// 0.41 / 0.63 / 0.41 cm with 1e3. (1e3 was the default while the solver's inexactness,
+    /// 0.41 / 0.63 / 0.41 cm with 1e3 (both before the polish; with it, 0.38 / 0.64 / 0.41 cm
+    /// at 10). (1e3 was the default while the solver's inexactness,
     /// amplified by the closed loop, made the price look like it moved the loop; issue 11.)
     pub slack_penalty: f64,
     /// Factor on the whole (normalised) objective. Default 1e4.

@@ -273,7 +273,7 @@ def is_current(header: dict[str, Any], model_sha: str, normalizer_sha: str | Non
 #: SB3 model's ``.zip`` as an extra member (SB3's loader reads only its own members and ignores
 #: it) and as a file in an RLlib checkpoint. Inside the zip, the record travels with the model:
 #: a model copied on its own still acts in the mode it was trained in (a residual policy
-#: evaluated in the default mode scores 23.5 mm on bend3d instead of 0.898 mm).
+#: evaluated in the default mode scored 23.5 mm on bend3d instead of 0.898 mm).
 RECORD_NAME = "ultraspine_env.json"
 
 #: Only the kwargs that change what a policy sees or does are recorded.
