@@ -21,6 +21,9 @@
 # with `pip index versions NAME` (Dec 2026): cargo-zigbuild's newest wheel is 0.24.1, and it
 # links the FMUs against GLIBC_2.17 with this zig.
 FMU_GLIBC ?= 2.17
+# The packager runs in the `optimized` profile: its dependencies (the core, nalgebra, clarabel)
+# are then the same build the extension module and the heavy tests use, not a third one.
+XTASK := $(CARGO) run --profile optimized -p xtask --
 ZIGLANG_VERSION := 0.17.1
 CARGO_ZIGBUILD_VERSION := 0.24.1
 
@@ -31,14 +34,14 @@ fmu-toolchain: venv
 # cargo-zigbuild runs zig as `python3 -m ziglang`: the venv's python comes first on PATH.
 ifneq ($(FMU_GLIBC),)
 fmu: fmu-toolchain
-	PATH="$(abspath $(VENV))/bin:$$PATH" ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(CARGO) run -p xtask -- fmu
+	PATH="$(abspath $(VENV))/bin:$$PATH" ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(XTASK) fmu
 else
 fmu:
-	$(CARGO) run -p xtask -- fmu
+	$(XTASK) fmu
 endif
 
 fmu-xml:
-	$(CARGO) run -p xtask -- xml
+	$(XTASK) xml
 
 test-fmu-rust:
 	$(CARGO) test -p ultraspine-fmu
