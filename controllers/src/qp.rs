@@ -414,7 +414,7 @@ impl QpSolver {
     }
 
     /// Polish the last solve's solution to the exact optimum of its active set (see
-    /// [`crate::polish`]); if accepted, [`QpSolver::x`] is the polished point.
+    /// `controllers/src/polish.rs`); if accepted, [`QpSolver::x`] is the polished point.
     pub fn polish(&mut self) -> PolishInfo {
         let t0 = std::time::Instant::now();
         let s = &self.solver.solution;

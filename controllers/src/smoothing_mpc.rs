@@ -32,7 +32,7 @@
 //! its stopping tolerance left the applied inputs up to 3.6 mm from the optimum and the closed
 //! loop changed by 2 mm under one-ulp perturbations of the state (issue 11), and the
 //! interior point's solution is polished to the exact optimum of its active set
-//! ([`crate::polish`]): the applied inputs are the QP's optimum to ~1e-8 m whatever the
+//! (`controllers/src/polish.rs`): the applied inputs are the QP's optimum to ~1e-8 m whatever the
 //! solver's tolerance and refinement settings.
 //!
 //! Two additions to the seed, both needed on the physical model (measured on `bend3d-paper`:
@@ -167,7 +167,7 @@ pub struct SmoothingMpcConfig {
     /// new inputs, where cables are slacker, loses their gradients.
     pub sqp_iterations: usize,
     /// Polish every interior-point solution to the exact optimum of its active set
-    /// ([`crate::polish`]; refused polishes keep the interior point and show as
+    /// (`controllers/src/polish.rs`; refused polishes keep the interior point and show as
     /// `Diagnostics::polished == false`). Default true: see the module docs.
     pub polish: bool,
     /// Solver options. Default: [`SolverOptions::default`] (5 s time limit) without clarabel's
@@ -422,7 +422,7 @@ impl SmoothingMpc {
 /// the same QP at tolerance 1e-12, the interior point's input was within 1.2e-4 m at every
 /// step (3.6e-3 m before; median 5.7e-7 m), in 13.5 interior-point iterations per step (17.2
 /// before, with the former slack price 1e3). The rest is the inputs' weak curvature (2 ε ·
-/// `cost_scale`): the polish ([`crate::polish`], [`SmoothingMpcConfig::polish`]) then solves
+/// `cost_scale`): the polish (`controllers/src/polish.rs`, [`SmoothingMpcConfig::polish`]) then solves
 /// the interior point's active set exactly, and the applied input is within 5.7e-8 m of the
 /// reference at every step (median 1.4e-8 m; two tight references of different clarabel
 /// settings differ by up to 1.2e-7 m), and moving the state by one ulp after every control
