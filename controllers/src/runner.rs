@@ -215,16 +215,14 @@ pub fn run_episode_on_plant(
         }
     }
     let errors = TrackingErrors::of(task, &states);
-    let metrics = metrics_of_errors(
-        task,
-        policy.name(),
-        options,
-        &errors,
-        &states,
-        &inputs,
-        &diagnostics,
-        &act_times_s,
-    );
+    let metrics = Recorded {
+        states: &states,
+        errors: &errors,
+        inputs: &inputs,
+        diagnostics: &diagnostics,
+        act_times_s: &act_times_s,
+    }
+    .metrics(task, policy.name(), options);
     Ok(Episode {
         states,
         errors,
@@ -285,90 +283,105 @@ pub fn compute_metrics(
     diagnostics: &[Diagnostics],
     act_times_s: &[f64],
 ) -> Metrics {
-    let errors = TrackingErrors::of(task, states);
-    metrics_of_errors(task, policy, options, &errors, states, inputs, diagnostics, act_times_s)
+    Recorded {
+        states,
+        errors: &TrackingErrors::of(task, states),
+        inputs,
+        diagnostics,
+        act_times_s,
+    }
+    .metrics(task, policy, options)
 }
 
-/// [`compute_metrics`] from the episode's [`TrackingErrors`] (computed once by the runner).
-#[allow(clippy::too_many_arguments)]
-fn metrics_of_errors(
-    task: &Task,
-    policy: &str,
-    options: &RunOptions,
-    errors: &TrackingErrors,
-    states: &[Vec<f64>],
-    inputs: &[Vec<f64>],
-    diagnostics: &[Diagnostics],
-    act_times_s: &[f64],
-) -> Metrics {
-    let ix = task.params().layout();
-    let n = ix.vertebrae();
-    let steps = errors.steps();
-    let mut sum_pos = vec![0.0; n];
-    let mut max_pos = vec![0.0f64; n];
-    let mut fin_pos = vec![0.0; n];
-    let mut sum_ang = vec![0.0; n];
-    let mut max_ang = vec![0.0f64; n];
-    let mut fin_ang = vec![0.0; n];
-    for (pos, ang) in errors.position_m.iter().zip(&errors.angle_rad) {
-        for b in 0..n {
-            let (e, a) = (pos[b], ang[b]);
-            sum_pos[b] += e * e;
-            sum_ang[b] += a * a;
-            max_pos[b] = max_pos[b].max(e);
-            max_ang[b] = max_ang[b].max(a);
-            fin_pos[b] = e;
-            fin_ang[b] = a;
-        }
-    }
-    let lim = options.limits;
-    let mut violations = 0;
-    for x in states.iter().skip(1) {
-        for b in 0..n {
-            let below = if b == 0 { 0.0 } else { x[ix.height(b - 1)] };
-            if x[ix.height(b)] - below < lim.min_height - lim.tolerance {
-                violations += 1;
+/// A recorded episode, borrowed: what its [`Metrics`] are computed from (the runner's
+/// [`Episode`] and [`compute_metrics`]'s arguments alike), with its [`TrackingErrors`]
+/// computed once.
+struct Recorded<'a> {
+    states: &'a [Vec<f64>],
+    errors: &'a TrackingErrors,
+    inputs: &'a [Vec<f64>],
+    diagnostics: &'a [Diagnostics],
+    act_times_s: &'a [f64],
+}
+
+impl Recorded<'_> {
+    fn metrics(&self, task: &Task, policy: &str, options: &RunOptions) -> Metrics {
+        let Recorded {
+            states,
+            errors,
+            inputs,
+            diagnostics,
+            act_times_s,
+        } = *self;
+        let ix = task.params().layout();
+        let n = ix.vertebrae();
+        let steps = errors.steps();
+        let mut sum_pos = vec![0.0; n];
+        let mut max_pos = vec![0.0f64; n];
+        let mut fin_pos = vec![0.0; n];
+        let mut sum_ang = vec![0.0; n];
+        let mut max_ang = vec![0.0f64; n];
+        let mut fin_ang = vec![0.0; n];
+        for (pos, ang) in errors.position_m.iter().zip(&errors.angle_rad) {
+            for b in 0..n {
+                let (e, a) = (pos[b], ang[b]);
+                sum_pos[b] += e * e;
+                sum_ang[b] += a * a;
+                max_pos[b] = max_pos[b].max(e);
+                max_ang[b] = max_ang[b].max(a);
+                fin_pos[b] = e;
+                fin_ang[b] = a;
             }
         }
-    }
-    for u in inputs {
-        violations += u
-            .iter()
-            .filter(|&&v| v < lim.rest_length_min - lim.tolerance || v > lim.rest_length_max + lim.tolerance)
-            .count();
-    }
-    let denom = steps.max(1) as f64;
-    let rms = |s: &[f64]| s.iter().map(|v| (v / denom).sqrt()).collect::<Vec<f64>>();
-    let rms_pos = rms(&sum_pos);
-    let rms_ang = rms(&sum_ang);
-    let mut sorted = act_times_s.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let p95 = nearest_rank(&sorted, 0.95);
-    let count = act_times_s.len().max(1) as f64;
-    let top = n - 1;
-    Metrics {
-        task: task.name().as_str().to_string(),
-        policy: policy.to_string(),
-        noise: options.noise_seed.is_some(),
-        seed: options.noise_seed,
-        steps,
-        top_rms_position_error_m: rms_pos[top],
-        top_max_position_error_m: max_pos[top],
-        top_final_position_error_m: fin_pos[top],
-        top_rms_angle_error_rad: rms_ang[top],
-        top_max_angle_error_rad: max_ang[top],
-        top_final_angle_error_rad: fin_ang[top],
-        rms_position_error_m: rms_pos,
-        max_position_error_m: max_pos,
-        final_position_error_m: fin_pos,
-        rms_angle_error_rad: rms_ang,
-        mean_act_time_s: act_times_s.iter().sum::<f64>() / count,
-        p95_act_time_s: p95,
-        max_act_time_s: sorted.last().copied().unwrap_or(0.0),
-        mean_iterations: diagnostics.iter().map(|d| f64::from(d.iterations)).sum::<f64>()
-            / diagnostics.len().max(1) as f64,
-        solver_failures: diagnostics.iter().filter(|d| d.fallback).count(),
-        constraint_violations: violations,
+        let lim = options.limits;
+        let mut violations = 0;
+        for x in states.iter().skip(1) {
+            for b in 0..n {
+                let below = if b == 0 { 0.0 } else { x[ix.height(b - 1)] };
+                if x[ix.height(b)] - below < lim.min_height - lim.tolerance {
+                    violations += 1;
+                }
+            }
+        }
+        for u in inputs {
+            violations += u
+                .iter()
+                .filter(|&&v| v < lim.rest_length_min - lim.tolerance || v > lim.rest_length_max + lim.tolerance)
+                .count();
+        }
+        let denom = steps.max(1) as f64;
+        let rms = |s: &[f64]| s.iter().map(|v| (v / denom).sqrt()).collect::<Vec<f64>>();
+        let rms_pos = rms(&sum_pos);
+        let rms_ang = rms(&sum_ang);
+        let mut sorted = act_times_s.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let p95 = nearest_rank(&sorted, 0.95);
+        let count = act_times_s.len().max(1) as f64;
+        let top = n - 1;
+        Metrics {
+            task: task.name().as_str().to_string(),
+            policy: policy.to_string(),
+            noise: options.noise_seed.is_some(),
+            seed: options.noise_seed,
+            steps,
+            top_rms_position_error_m: rms_pos[top],
+            top_max_position_error_m: max_pos[top],
+            top_final_position_error_m: fin_pos[top],
+            top_rms_angle_error_rad: rms_ang[top],
+            top_max_angle_error_rad: max_ang[top],
+            top_final_angle_error_rad: fin_ang[top],
+            rms_position_error_m: rms_pos,
+            max_position_error_m: max_pos,
+            final_position_error_m: fin_pos,
+            rms_angle_error_rad: rms_ang,
+            mean_act_time_s: act_times_s.iter().sum::<f64>() / count,
+            p95_act_time_s: p95,
+            max_act_time_s: sorted.last().copied().unwrap_or(0.0),
+            mean_iterations: diagnostics.iter().map(|d| f64::from(d.iterations)).sum::<f64>()
+                / diagnostics.len().max(1) as f64,
+            solver_failures: diagnostics.iter().filter(|d| d.fallback).count(),
+            constraint_violations: violations,
+        }
     }
 }
 

@@ -154,6 +154,16 @@ impl PyStateLayout {
         Ok(self.0.angles(self.vertebra(vertebra)?).collect())
     }
 
+    /// The rates of a vertebra's positions, in the order of `positions`.
+    fn position_rates(&self, vertebra: usize) -> PyResult<Vec<usize>> {
+        Ok(self.0.position_rates(self.vertebra(vertebra)?).collect())
+    }
+
+    /// The rates of a vertebra's angles, in the order of `angles`.
+    fn angle_rates(&self, vertebra: usize) -> PyResult<Vec<usize>> {
+        Ok(self.0.angle_rates(self.vertebra(vertebra)?).collect())
+    }
+
     /// A vertebra's x position.
     fn x_position(&self, vertebra: usize) -> PyResult<usize> {
         Ok(self.0.x_position(self.vertebra(vertebra)?))

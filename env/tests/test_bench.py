@@ -128,6 +128,10 @@ def test_bench_metrics_equal_the_controllers_runner(tmp_path):
                 cargo,
                 "run",
                 "--quiet",
+                # The profile `make test` has already built the controllers' dependencies in
+                # (the heavy tests, the extension module): only the example is compiled here.
+                "--profile",
+                "optimized",
                 "-p",
                 "ultraspine-controllers",
                 "--example",

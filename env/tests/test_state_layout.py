@@ -34,6 +34,7 @@ def test_layout_indices_cover_the_state_once_in_block_order(model, vertebrae, na
         assert block == list(range(2 * dof * b, 2 * dof * (b + 1)))
         assert layout.coordinates(b) + layout.velocities(b) == block
         assert layout.positions(b) + layout.angles(b) == layout.coordinates(b)
+        assert layout.position_rates(b) + layout.angle_rates(b) == layout.velocities(b)
         assert layout.height(b) == layout.positions(b)[-1]
         # The bending angle: 2D θ, 3D G (the second Euler angle).
         bend = "theta" if model == "2d" else "G"

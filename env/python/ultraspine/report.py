@@ -60,7 +60,6 @@ def state_layout(task: str, n_states: int) -> dict[str, Any]:
     layout = task_layout(task, n_states)
     v = range(layout.vertebrae)
     p = layout.positions_per_vertebra
-    rate = lambda idx: [i + layout.dof_per_vertebra for i in idx]  # noqa: E731 - a rate sits dof after its coordinate
     return {
         "model": layout.model,
         "vertebrae": layout.vertebrae,
@@ -70,8 +69,8 @@ def state_layout(task: str, n_states: int) -> dict[str, Any]:
         "angle_names": ["θ" if n == "theta" else n for n in layout.coordinate_names[p:]],
         "positions": [layout.positions(b) for b in v],
         "angles": [layout.angles(b) for b in v],
-        "position_rates": [rate(layout.positions(b)) for b in v],
-        "angle_rates": [rate(layout.angles(b)) for b in v],
+        "position_rates": [layout.position_rates(b) for b in v],
+        "angle_rates": [layout.angle_rates(b) for b in v],
         "x_position": [layout.x_position(b) for b in v],
         "height": [layout.height(b) for b in v],
         "bend_angle": [layout.bend_angle(b) for b in v],
