@@ -21,7 +21,7 @@ PPO_DEFAULTS = dict(n_steps=512, batch_size=256, n_epochs=10, gamma=0.99, gae_la
 PPO_ENVS = 8
 PPO_LOG_STD_INIT = -1.0
 VECNORMALIZE = dict(norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=0.99)
-#: Steps of the first stage of the shipped runs (bend2d has three, bend3d two: mk/env.mk).
+#: Steps of the first stage of the shipped runs (bend2d has four, bend3d two: mk/env.mk).
 PPO_TIMESTEPS = {"bend2d": 3_000_000, "bend3d": 3_000_000}
 #: The action mode each shipped policy was trained in (``--action-mode``).
 PPO_ACTION_MODE = {"bend2d": "normalized", "bend3d": "residual"}
