@@ -22,14 +22,26 @@ all: test
 # benches.
 DEMO_REQUIREMENTS := requirements/env.txt
 REQUIREMENTS := $(sort $(wildcard requirements/*.txt))
+# The installs go through uv (from PyPI, into the venv itself): the test requirements (torch's
+# CUDA wheels, Ray) took pip 216 s and 190 s of CPU on a fresh machine, uv 50 s and 30 s of
+# CPU with an empty cache, and that CPU is taken from the Rust builds `make test` runs beside
+# the install. uv reads the requirements files as pip does; SSL_CERT_FILE passes on the CA
+# bundle pip is given here, if any. Version checked with `pip index versions uv` (Dec 2026).
+UV_VERSION := 0.13.15
+PIP_INSTALL = $(if $(PIP_CERT),SSL_CERT_FILE=$(PIP_CERT) )$(VENV)/bin/uv pip install --quiet --python $(PY)
+# (A venv made before uv was used gets it on its next install.)
+ENSURE_UV = $(VENV)/bin/uv --version 2>/dev/null | grep -qx "uv $(UV_VERSION)" || \
+	$(PY) -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION)
 venv: $(VENV)/.installed
 $(VENV)/.installed: $(DEMO_REQUIREMENTS)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check $(foreach r,$(DEMO_REQUIREMENTS),-r $(r))
+	$(ENSURE_UV)
+	$(PIP_INSTALL) $(foreach r,$(DEMO_REQUIREMENTS),-r $(r))
 	touch $@
 venv-test: $(VENV)/.installed-test
 $(VENV)/.installed-test: $(REQUIREMENTS) $(VENV)/.installed
-	$(PY) -m pip install --quiet --disable-pip-version-check $(foreach r,$(REQUIREMENTS),-r $(r))
+	$(ENSURE_UV)
+	$(PIP_INSTALL) $(foreach r,$(REQUIREMENTS),-r $(r))
 	touch $@
 
 lint: lint-rust lint-python
@@ -49,9 +61,14 @@ lint-python: venv-test env-develop
 	cd env/python && ../../$(PY) -m mypy.stubtest ultraspine._core
 
 # Every crate's tests in one build, the extension crate's unit tests included (linked against
-# libpython: its `extension-module` feature is off outside maturin).
+# libpython: its `extension-module` feature is off outside maturin). In the `optimized`
+# profile: the dependencies are then the one optimised build that the extension module, the
+# heavy tests (the same test binaries, run again with `--ignored`) and the packager use, not
+# a second one for the dev profile; that build was a sixth of a fresh `make test`'s CPU time.
+# (Plain `cargo test` stays on the dev profile, with debug assertions, for quick rebuilds.)
+RUST_TEST := $(CARGO) test --workspace --profile optimized
 test-rust:
-	$(CARGO) test --workspace
+	$(RUST_TEST)
 
 # Component fragments (FMUs, controllers, ...) add their targets and test steps.
 -include $(sort $(wildcard mk/*.mk))

@@ -20,12 +20,16 @@ bench-controllers:
 results-controllers:
 	$(CARGO) run --release -p ultraspine-controllers --example closed_loop
 
-# Hooks of the root Makefile: `make test` runs the heavy closed-loop checks in release too
-# (the debug suite runs with `cargo test`), `make bench` the controllers' benchmark.
+# Hooks of the root Makefile: `make test` runs the heavy closed-loop checks too, `make bench`
+# the controllers' benchmark.
 EXTRA_RUST_TESTS += test-controllers-heavy
 EXTRA_BENCHES += bench-controllers
 
 .PHONY: test-controllers-heavy
-# The ten-seed noise statistics of acc2017 (6 minutes) run in test-controllers-release only.
+# The ignored tests of `make test`'s own test build (RUST_TEST: the whole workspace in the
+# optimized profile, so nothing is rebuilt; `--tests` leaves out the doctests, which ran with
+# the suite). They are the controllers' heavy closed loops; the ten-seed noise statistics of
+# acc2017 (6 minutes) run in test-controllers-release only, and `fuzz_child` is the FMU
+# fuzzer's child process, started by its own test.
 test-controllers-heavy:
-	$(CARGO) test --profile optimized -p ultraspine-controllers -- --ignored --skip over_ten_seeds
+	$(RUST_TEST) --tests -- --ignored --skip over_ten_seeds --skip fuzz_child

@@ -28,8 +28,8 @@ ZIGLANG_VERSION := 0.17.1
 CARGO_ZIGBUILD_VERSION := 0.24.1
 
 fmu-toolchain: venv
-	($(PY) -m pip show ziglang && $(PY) -m pip show cargo-zigbuild) >/dev/null 2>&1 || $(PY) -m pip install \
-		--quiet ziglang==$(ZIGLANG_VERSION) cargo-zigbuild==$(CARGO_ZIGBUILD_VERSION)
+	($(PY) -m pip show ziglang && $(PY) -m pip show cargo-zigbuild) >/dev/null 2>&1 || \
+		{ $(ENSURE_UV) && $(PIP_INSTALL) ziglang==$(ZIGLANG_VERSION) cargo-zigbuild==$(CARGO_ZIGBUILD_VERSION); }
 
 # cargo-zigbuild runs zig as `python3 -m ziglang`: the venv's python comes first on PATH.
 ifneq ($(FMU_GLIBC),)

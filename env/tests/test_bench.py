@@ -500,6 +500,10 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_episodes_and_runs_and_exits_13
         cwd=tmp_path,
         env=env,
         timeout=300,
+        # A shell without job control starts background commands with SIGINT ignored, and the
+        # child would inherit that (Python then installs no KeyboardInterrupt handler): start
+        # it as a terminal's foreground command would be, with SIGINT at its default.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     assert run.returncode == 128 + signal.SIGINT, run.stderr
     assert "Traceback" not in run.stderr

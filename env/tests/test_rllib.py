@@ -37,7 +37,7 @@ def local_ray():
         ray.shutdown()
 
 
-def _train(out, task, timesteps, n_envs):
+def _train(out, task, timesteps, n_envs, env_runners=2):
     return main(
         [
             "train",
@@ -48,7 +48,7 @@ def _train(out, task, timesteps, n_envs):
             "--timesteps",
             str(timesteps),
             "--env-runners",
-            "2",
+            str(env_runners),
             "--n-envs",
             str(n_envs),
             "--seed",
@@ -182,8 +182,10 @@ def test_policy_head_initialised_on_learner_and_env_runners(local_ray):
 
 
 def test_train_bend3d_short_run(local_ray, tmp_path):
+    # Sampling on the local env runner: the remote runners are `trained`'s subject, and two
+    # more runner processes (each importing torch and Ray) were most of this test's time.
     out = tmp_path / "bend3d"
-    assert _train(out, "bend3d", 800, 1) == 0
+    assert _train(out, "bend3d", 800, 1, env_runners=0) == 0
     policy = RLlibPolicy(out)
     env = gym.make("ultraspine/Bend3D-v0")
     obs, _ = env.reset(seed=0)

@@ -1,6 +1,7 @@
 """Shared helpers of the FMU tests: where the FMUs are, and one wrapper over fmpy's FMI 2 and
 FMI 3 co-simulation classes so that every test runs against both versions."""
 
+import atexit
 import os
 import shutil
 import tempfile
@@ -41,9 +42,12 @@ _unzipped = {}
 
 
 def unzipped(version, model):
-    """One extraction per FMU per test session (removed at exit)."""
+    """One extraction per FMU per process, removed when the process exits. (The error cases
+    run in subprocesses that never reach pytest's session hooks: `atexit` covers them too.)"""
     key = (version, model)
     if key not in _unzipped:
+        if not _unzipped:
+            atexit.register(cleanup)
         d = tempfile.mkdtemp(prefix=f"ultraspine_{version}_{model}_")
         extract(fmu_path(version, model), d)
         _unzipped[key] = (d, read_model_description(d))
