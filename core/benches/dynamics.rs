@@ -49,6 +49,38 @@ fn steps(c: &mut Criterion) {
     g.finish();
 }
 
+/// Four environments of one model stepped together in SIMD lanes (`integrate_lanes`), on the
+/// dispatched (AVX2 where the CPU has it) and the baseline-compiled lane code: throughput is
+/// per environment step, next to `rk4_step`'s scalar kernel.
+fn lanes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("lanes");
+    g.throughput(Throughput::Elements(4 * 1000));
+    for (label, params) in [
+        ("spine2d_h1e-3", SpineParams::spine2d()),
+        ("spine3d_n3_h1e-4", SpineParams::spine3d(3)),
+    ] {
+        let model = SpineModel::new(params).unwrap();
+        let u = equilibrium(&model);
+        let (mut xs, mut us) = (Vec::new(), Vec::new());
+        for e in 0..4 {
+            let mut x = model.rest_state();
+            x[0] += 1e-3 * (e + 1) as f64;
+            xs.extend(x);
+            us.extend_from_slice(&u);
+        }
+        for (path_label, path) in [("dispatched", LanePath::Dispatched), ("baseline", LanePath::Baseline)] {
+            g.bench_function(format!("{label}_4envs_x1000_{path_label}"), |b| {
+                b.iter(|| {
+                    let mut x = xs.clone();
+                    model.integrate_lanes_on(&mut x, black_box(&us), 1000, path);
+                    x
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
 fn jacobians(c: &mut Criterion) {
     let mut g = c.benchmark_group("discrete_jacobian");
     for (label, params, n) in [
@@ -87,5 +119,5 @@ fn baseline(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, baseline, steps, jacobians, statics);
+criterion_group!(benches, baseline, steps, lanes, jacobians, statics);
 criterion_main!(benches);

@@ -1,6 +1,7 @@
 //! Run many RK4 steps (for profilers):
-//! `cargo run --release -p ultraspine-core --example profile_step -- 2d|3d N [generic]`
-//! (`generic`: the generic, differentiable path instead of the specialised kernel).
+//! `cargo run --release -p ultraspine-core --example profile_step -- 2d|3d N [generic|lanes]`
+//! (`generic`: the generic, differentiable path instead of the specialised kernel; `lanes`:
+//! four environments in the kernel's SIMD lanes, N steps each).
 use ultraspine_core::*;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -10,7 +11,7 @@ fn main() {
         SpineParams::spine2d()
     };
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
-    let generic = args.get(3).map(String::as_str) == Some("generic");
+    let mode = args.get(3).map(String::as_str);
     let model = SpineModel::new(params).unwrap();
     let u = model
         .inverse_statics(&model.rest_state(), &StaticsOptions::default())
@@ -19,8 +20,13 @@ fn main() {
     let mut x = model.rest_state();
     x[0] += 1e-3;
     let t = std::time::Instant::now();
-    if generic {
+    if mode == Some("generic") {
         model.integrate_generic(&mut x, &u, n);
+    } else if mode == Some("lanes") {
+        let mut xs = [x.clone(), x.clone(), x.clone(), x.clone()].concat();
+        model.integrate_lanes(&mut xs, &[u.clone(), u.clone(), u.clone(), u.clone()].concat(), n);
+        let ns = x.len();
+        x.copy_from_slice(&xs[..ns]);
     } else {
         model.integrate(&mut x, &u, n);
     }

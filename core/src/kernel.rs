@@ -34,9 +34,11 @@
 
 use arrayvec::ArrayVec;
 
-use crate::model::{Stack, zeros};
+use multiversion::multiversion;
+
+use crate::lanes::{F64x4, LANES, Lane, LanePath};
+use crate::model::Stack;
 use crate::params::{Integrator, MAX_NODES, MAX_VERTEBRAE, ModelKind, SpineParams, Variant};
-use crate::trig::sin_cos;
 
 /// Largest number of node slots: every node of every body.
 const MAX_SLOTS: usize = MAX_NODES * (MAX_VERTEBRAE + 1);
@@ -47,8 +49,8 @@ const MAX_STATES: usize = 12 * MAX_VERTEBRAE;
 /// model keeps the generic path, which reports it the way it always has.
 const DEGENERATE_INERTIA: f64 = 1e-12;
 
-type V3 = [f64; 3];
-type M3 = [[f64; 3]; 3];
+type V3<L = f64> = [L; 3];
+type M3<L = f64> = [[L; 3]; 3];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Geometry {
@@ -104,46 +106,67 @@ pub(crate) struct PhysicalKernel {
 }
 
 /// What the kinematic pass leaves for the body pass: one body's rotation and angle terms.
-#[derive(Clone, Copy, Default)]
-struct Frame {
-    rot: M3,
+#[derive(Clone, Copy)]
+struct Frame<L = f64> {
+    rot: M3<L>,
     /// Body-frame angular velocity `E q̇_angles` (planar: unused).
-    omega_body: V3,
+    omega_body: V3<L>,
     /// `(sin, cos)` of T and G (spatial) or of θ (planar, first pair).
-    trig: [f64; 4],
+    trig: [L; 4],
 }
 
 /// Per-evaluation work space, sized to the model (nothing beyond it is initialised).
-struct Scratch {
+struct Scratch<L = f64> {
     /// World position and velocity of every slot, `[x, y, z, ẋ, ẏ, ż]` (one load stream per
     /// cable end).
-    kin: ArrayVec<[f64; 6], MAX_SLOTS>,
+    kin: ArrayVec<[L; 6], MAX_SLOTS>,
     /// `R t` of the moving slots (lever arms about their body's origin).
-    rho: ArrayVec<V3, MAX_SLOTS>,
+    rho: ArrayVec<V3<L>, MAX_SLOTS>,
     /// Cable force on each slot.
-    force: ArrayVec<V3, MAX_SLOTS>,
-    frames: ArrayVec<Frame, MAX_VERTEBRAE>,
+    force: ArrayVec<V3<L>, MAX_SLOTS>,
+    frames: ArrayVec<Frame<L>, MAX_VERTEBRAE>,
 }
 
-impl Scratch {
+impl<L: Lane> Scratch<L> {
+    #[inline(always)]
     fn new(kernel: &PhysicalKernel) -> Self {
         let n = kernel.slot_node.len();
+        let zero = L::splat(0.0);
+        let zero3 = [zero; 3];
         Self {
             // The fixed vertebra's slots keep these positions (and zero velocity) for good.
             kin: kernel
                 .slot_node
                 .iter()
-                .map(|t| [t[0], t[1], t[2], 0.0, 0.0, 0.0])
+                .map(|t| [L::splat(t[0]), L::splat(t[1]), L::splat(t[2]), zero, zero, zero])
                 .collect(),
-            rho: (0..n).map(|_| [0.0; 3]).collect(),
-            force: (0..n).map(|_| [0.0; 3]).collect(),
-            frames: (0..kernel.n_bodies).map(|_| Frame::default()).collect(),
+            rho: (0..n).map(|_| zero3).collect(),
+            force: (0..n).map(|_| zero3).collect(),
+            frames: (0..kernel.n_bodies)
+                .map(|_| Frame {
+                    rot: [zero3; 3],
+                    omega_body: zero3,
+                    trig: [zero; 4],
+                })
+                .collect(),
         }
     }
 }
 
-#[inline]
-fn mat_vec(a: &M3, t: &V3) -> V3 {
+/// A constant in every lane (for `f64`, the constant itself).
+#[inline(always)]
+fn splat3<L: Lane>(t: &V3) -> V3<L> {
+    t.map(L::splat)
+}
+
+/// [`splat3`] of a matrix.
+#[inline(always)]
+fn splat33<L: Lane>(a: &M3) -> M3<L> {
+    a.map(|row| row.map(L::splat))
+}
+
+#[inline(always)]
+fn mat_vec<L: Lane>(a: &M3<L>, t: &V3<L>) -> V3<L> {
     [
         a[0][0] * t[0] + a[0][1] * t[1] + a[0][2] * t[2],
         a[1][0] * t[0] + a[1][1] * t[1] + a[1][2] * t[2],
@@ -151,8 +174,8 @@ fn mat_vec(a: &M3, t: &V3) -> V3 {
     ]
 }
 
-#[inline]
-fn mat_t_vec(a: &M3, t: &V3) -> V3 {
+#[inline(always)]
+fn mat_t_vec<L: Lane>(a: &M3<L>, t: &V3<L>) -> V3<L> {
     [
         a[0][0] * t[0] + a[1][0] * t[1] + a[2][0] * t[2],
         a[0][1] * t[0] + a[1][1] * t[1] + a[2][1] * t[2],
@@ -160,8 +183,8 @@ fn mat_t_vec(a: &M3, t: &V3) -> V3 {
     ]
 }
 
-#[inline]
-fn cross(a: &V3, b: &V3) -> V3 {
+#[inline(always)]
+fn cross<L: Lane>(a: &V3<L>, b: &V3<L>) -> V3<L> {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -169,9 +192,23 @@ fn cross(a: &V3, b: &V3) -> V3 {
     ]
 }
 
-#[inline]
-fn sub(a: &V3, b: &V3) -> V3 {
+#[inline(always)]
+fn sub<L: Lane>(a: &V3<L>, b: &V3<L>) -> V3<L> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// A stack vector of `len` zeros.
+#[inline(always)]
+fn lane_zeros<L: Lane>(len: usize) -> Stack<L, MAX_STATES> {
+    (0..len).map(|_| L::splat(0.0)).collect()
+}
+
+/// The lane integrator compiled for AVX2 (x86-64) or NEON (aarch64) when the CPU has it,
+/// detected once, else for the baseline target: the kernel's generic code inlined into each
+/// clone, so every clone is the same operations in other instructions.
+#[multiversion(targets("x86_64+avx2", "aarch64+neon"))]
+fn integrate_x4_dispatched(kernel: &PhysicalKernel, x: &mut [F64x4], u: &[F64x4], n_steps: usize) {
+    kernel.integrate_in(x, u, n_steps);
 }
 
 /// Inverse of a 3×3 matrix by its adjugate, or None if it is (numerically) singular
@@ -327,28 +364,56 @@ impl PhysicalKernel {
     /// generic integrator.
     pub(crate) fn integrate(&self, x: &mut [f64], u: &[f64], n_steps: usize) {
         self.check_lengths(x, u);
+        self.integrate_in(x, u, n_steps);
+    }
+
+    /// [`Self::integrate`] of four states at once: lane `i` of every entry of `x` and `u` is
+    /// environment `i`'s state and rest lengths, and ends as [`Self::integrate`] would leave
+    /// it, bit for bit, whichever `path` steps it.
+    pub(crate) fn integrate_x4(&self, x: &mut [F64x4], u: &[F64x4], n_steps: usize, path: LanePath) {
+        self.check_lengths(x, u);
+        match path {
+            LanePath::Dispatched => integrate_x4_dispatched(self, x, u, n_steps),
+            LanePath::Baseline => self.integrate_in(x, u, n_steps),
+            LanePath::Scalar => {
+                let (ns, nc) = (self.n_states, self.cable_ends.len());
+                for lane in 0..LANES {
+                    let mut xl: Stack<f64, MAX_STATES> = x[..ns].iter().map(|v| v.0[lane]).collect();
+                    let ul: Stack<f64, { crate::model::MAX_CABLES }> = u[..nc].iter().map(|v| v.0[lane]).collect();
+                    self.integrate_in(&mut xl, &ul, n_steps);
+                    for (xi, v) in x.iter_mut().zip(&xl) {
+                        xi.0[lane] = *v;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The integrator over any lane type (lengths checked by the caller). Stage loops as
+    /// zipped iterators over equal-length slices: no per-element bounds checks, same
+    /// operations in the same order as the generic integrator.
+    #[inline(always)]
+    fn integrate_in<L: Lane>(&self, x: &mut [L], u: &[L], n_steps: usize) {
         let ns = self.n_states;
         let x = &mut x[..ns];
         let h = self.step;
         let (half_h, sixth_h) = (0.5 * h, h / 6.0);
         let mut scratch = Scratch::new(self);
-        // Stage loops as zipped iterators over equal-length slices: no per-element bounds
-        // checks, same operations in the same order as the generic integrator.
-        let mut k1: Stack<f64, MAX_STATES> = zeros(ns);
+        let mut k1 = lane_zeros(ns);
         if !self.rk4 {
             for _ in 0..n_steps {
                 self.eval(x, u, &mut k1, &mut scratch);
                 for (xi, &d) in x.iter_mut().zip(k1.iter()) {
-                    *xi += d * h;
+                    *xi = *xi + d * h;
                 }
             }
             return;
         }
-        let mut k2: Stack<f64, MAX_STATES> = zeros(ns);
-        let mut k3: Stack<f64, MAX_STATES> = zeros(ns);
-        let mut k4: Stack<f64, MAX_STATES> = zeros(ns);
-        let mut stage: Stack<f64, MAX_STATES> = zeros(ns);
-        let advance = |stage: &mut [f64], x: &[f64], k: &[f64], dt: f64| {
+        let mut k2 = lane_zeros(ns);
+        let mut k3 = lane_zeros(ns);
+        let mut k4 = lane_zeros(ns);
+        let mut stage = lane_zeros(ns);
+        let advance = |stage: &mut [L], x: &[L], k: &[L], dt: f64| {
             for ((si, &xi), &ki) in stage.iter_mut().zip(x).zip(k) {
                 *si = xi + ki * dt;
             }
@@ -362,7 +427,7 @@ impl PhysicalKernel {
             advance(&mut stage, x, &k3, h);
             self.eval(&stage, u, &mut k4, &mut scratch);
             for ((((xi, &a), &b), &c), &d) in x.iter_mut().zip(k1.iter()).zip(k2.iter()).zip(k3.iter()).zip(k4.iter()) {
-                *xi += (a + (b + c) * 2.0 + d) * sixth_h;
+                *xi = *xi + (a + (b + c) * 2.0 + d) * sixth_h;
             }
         }
     }
@@ -370,7 +435,7 @@ impl PhysicalKernel {
     /// A too-short vector is a caller's bug: fail loudly, as the generic path's indexing does,
     /// rather than let the cable loop (which zips cables with rest lengths) drop cables.
     /// Longer vectors are read up to the model's lengths, as the generic path reads them.
-    fn check_lengths(&self, x: &[f64], u: &[f64]) {
+    fn check_lengths<L>(&self, x: &[L], u: &[L]) {
         assert!(x.len() >= self.n_states, "state shorter than the model's");
         assert!(u.len() >= self.cable_ends.len(), "fewer rest lengths than cables");
     }
@@ -378,46 +443,48 @@ impl PhysicalKernel {
     /// Moving body b's state block as an array (one bounds check per body instead of one per
     /// access); `N` is the block length, 12 (spatial) or 6 (planar).
     #[inline(always)]
-    fn block<'a, const N: usize>(&self, x: &'a [f64], b: usize) -> &'a [f64; N] {
+    fn block<'a, L, const N: usize>(&self, x: &'a [L], b: usize) -> &'a [L; N] {
         let s = self.block_start[b];
         x[s..s + N].try_into().expect("a whole block")
     }
 
     /// Mutable form of [`Self::block`].
     #[inline(always)]
-    fn block_mut<'a, const N: usize>(&self, x: &'a mut [f64], b: usize) -> &'a mut [f64; N] {
+    fn block_mut<'a, L, const N: usize>(&self, x: &'a mut [L], b: usize) -> &'a mut [L; N] {
         let s = self.block_start[b];
         (&mut x[s..s + N]).try_into().expect("a whole block")
     }
 
-    #[inline]
-    fn eval(&self, x: &[f64], u: &[f64], xdot: &mut [f64], s: &mut Scratch) {
+    #[inline(always)]
+    fn eval<L: Lane>(&self, x: &[L], u: &[L], xdot: &mut [L], s: &mut Scratch<L>) {
         match self.geometry {
             Geometry::Planar => {
                 self.planar_kinematics(x, s);
-                self.cable_forces::<true>(u, s);
+                self.cable_forces::<L, true>(u, s);
                 self.planar_accelerations(x, xdot, s);
             }
             Geometry::Spatial => {
                 self.spatial_kinematics(x, s);
-                self.cable_forces::<false>(u, s);
+                self.cable_forces::<L, false>(u, s);
                 self.spatial_accelerations(x, xdot, s);
             }
         }
     }
 
     /// Positions, velocities and lever arms of the moving slots; rotation terms per body.
-    fn spatial_kinematics(&self, x: &[f64], s: &mut Scratch) {
+    #[inline(always)]
+    fn spatial_kinematics<L: Lane>(&self, x: &[L], s: &mut Scratch<L>) {
+        let zero = L::splat(0.0);
         for b in 0..self.n_bodies {
-            let xb: &[f64; 12] = self.block(x, b);
-            let (st, ct) = sin_cos(xb[3]);
-            let (sg, cg) = sin_cos(xb[4]);
-            let (sp, cp) = sin_cos(xb[5]);
+            let xb: &[L; 12] = self.block(x, b);
+            let (st, ct) = xb[3].sin_cos();
+            let (sg, cg) = xb[4].sin_cos();
+            let (sp, cp) = xb[5].sin_cos();
             // Rot = R3(P) · (R2(G) · R1(T)), the inner product written out through its zeros.
             let a0 = [cg, -(sg * st), sg * ct];
-            let a1 = [0.0, ct, st];
+            let a1 = [zero, ct, st];
             let a2 = [-sg, -(cg * st), cg * ct];
-            let mut rot = [[0.0; 3]; 3];
+            let mut rot = [[zero; 3]; 3];
             for j in 0..3 {
                 rot[0][j] = cp * a0[j] + sp * a1[j];
                 rot[1][j] = cp * a1[j] - sp * a0[j];
@@ -434,7 +501,7 @@ impl PhysicalKernel {
                 .zip(&mut s.rho[slots.clone()])
                 .zip(&mut s.kin[slots]);
             for ((t, rho_out), kin) in rows {
-                let rho = mat_vec(&rot, t);
+                let rho = mat_vec(&rot, &splat3(t));
                 let w = cross(&omega, &rho);
                 *rho_out = rho;
                 *kin = [
@@ -454,10 +521,12 @@ impl PhysicalKernel {
     }
 
     /// The planar kinematics: `ρ = R(θ) t`, `v = ṗ + θ̇ (−ρ_z, ρ_x)`, in the x–z plane.
-    fn planar_kinematics(&self, x: &[f64], s: &mut Scratch) {
+    #[inline(always)]
+    fn planar_kinematics<L: Lane>(&self, x: &[L], s: &mut Scratch<L>) {
+        let zero = L::splat(0.0);
         for b in 0..self.n_bodies {
-            let xb: &[f64; 6] = self.block(x, b);
-            let (sn, cs) = sin_cos(xb[2]);
+            let xb: &[L; 6] = self.block(x, b);
+            let (sn, cs) = xb[2].sin_cos();
             let thd = xb[5];
             let slots = self.body_slots[b]..self.body_slots[b + 1];
             let rows = self.slot_node[slots.clone()]
@@ -465,18 +534,18 @@ impl PhysicalKernel {
                 .zip(&mut s.rho[slots.clone()])
                 .zip(&mut s.kin[slots]);
             for ((t, rho_out), kin) in rows {
-                let rho = [cs * t[0] - sn * t[2], 0.0, sn * t[0] + cs * t[2]];
+                let rho = [cs * t[0] - sn * t[2], zero, sn * t[0] + cs * t[2]];
                 *rho_out = rho;
                 *kin = [
                     xb[0] + rho[0],
-                    0.0,
+                    zero,
                     xb[1] + rho[2],
                     xb[3] - thd * rho[2],
-                    0.0,
+                    zero,
                     xb[4] + thd * rho[0],
                 ];
             }
-            s.frames[b].trig = [sn, cs, 0.0, 0.0];
+            s.frames[b].trig = [sn, cs, zero, zero];
         }
     }
 
@@ -485,10 +554,14 @@ impl PhysicalKernel {
     /// lower one. A NaN stretch or tension is passed on (a diverging step must surface as a
     /// non-finite state, never be hidden as a slack cable), as in the generic law.
     /// `PLANAR` drops the y components, which are zero in the planar model (the sums are the
-    /// same bits: adding an exact zero changes nothing).
-    fn cable_forces<const PLANAR: bool>(&self, u: &[f64], s: &mut Scratch) {
+    /// same bits: adding an exact zero changes nothing). In lanes, a cable slack or without
+    /// tension in some lanes leaves those lanes' accumulators' bits as they are, and is
+    /// skipped only when it is so in every lane (for `f64`: the scalar branch).
+    #[inline(always)]
+    fn cable_forces<L: Lane, const PLANAR: bool>(&self, u: &[L], s: &mut Scratch<L>) {
+        let (zero, negative_zero) = (L::splat(0.0), L::splat(-0.0));
         for f in s.force.iter_mut() {
-            *f = [0.0; 3];
+            *f = [zero; 3];
         }
         let (k, c) = (self.stiffness, self.damping);
         for (&[lo, up], &rest) in self.cable_ends.iter().zip(u) {
@@ -501,64 +574,73 @@ impl PhysicalKernel {
                 (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
             };
             let stretch = len - rest;
-            if stretch <= 0.0 {
+            let taut = stretch.not_le_zero();
+            if !L::any(taut) {
                 continue;
             }
-            let inv_len = 1.0 / len;
+            let inv_len = L::splat(1.0) / len;
             let rate = if PLANAR {
                 (d[0] * dv[0] + d[2] * dv[2]) * inv_len
             } else {
                 (d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) * inv_len
             };
             let tension = stretch * k + rate * c;
-            if tension <= 0.0 {
+            let pulling = L::and(taut, tension.not_le_zero());
+            if !L::any(pulling) {
                 continue;
             }
             let scale = tension * inv_len;
             let f = [d[0] * scale, d[1] * scale, d[2] * scale];
+            // A lane without tension subtracts +0 and adds −0: the identities of IEEE
+            // subtraction and addition for every value, −0 included, so its accumulators keep
+            // their bits. (Selecting between `acc ± f` and `acc` instead compiles to masked
+            // stores, microcoded and slow on AMD.)
             let fu = &mut s.force[up];
-            fu[0] -= f[0];
-            fu[1] -= f[1];
-            fu[2] -= f[2];
+            for a in 0..3 {
+                fu[a] = fu[a] - L::select(pulling, f[a], zero);
+            }
             let fl = &mut s.force[lo];
-            fl[0] += f[0];
-            fl[1] += f[1];
-            fl[2] += f[2];
+            for a in 0..3 {
+                fl[a] = fl[a] + L::select(pulling, f[a], negative_zero);
+            }
         }
     }
 
     /// Net force and torque about the origin of moving body b, world frame.
     #[inline(always)]
-    fn body_load(&self, b: usize, s: &Scratch) -> (V3, V3) {
-        let mut f = [0.0; 3];
-        let mut tau = [0.0; 3];
+    fn body_load<L: Lane>(&self, b: usize, s: &Scratch<L>) -> (V3<L>, V3<L>) {
+        let zero = L::splat(0.0);
+        let mut f = [zero; 3];
+        let mut tau = [zero; 3];
         let slots = self.body_slots[b]..self.body_slots[b + 1];
         for (fs, rho) in s.force[slots.clone()].iter().zip(&s.rho[slots]) {
             let t = cross(rho, fs);
             for a in 0..3 {
-                f[a] += fs[a];
-                tau[a] += t[a];
+                f[a] = f[a] + fs[a];
+                tau[a] = tau[a] + t[a];
             }
         }
         (f, tau)
     }
 
-    fn spatial_accelerations(&self, x: &[f64], xdot: &mut [f64], s: &Scratch) {
+    #[inline(always)]
+    fn spatial_accelerations<L: Lane>(&self, x: &[L], xdot: &mut [L], s: &Scratch<L>) {
         let mt = &self.mass;
         let inv_m = mt.inv_total_mass;
+        let (inertia, inv_inertia_com) = (splat33(&mt.inertia), splat33(&mt.inv_inertia_com));
+        let sm = &splat3(&mt.first_moment);
         for b in 0..self.n_bodies {
-            let xb: &[f64; 12] = self.block(x, b);
-            let out: &mut [f64; 12] = self.block_mut(xdot, b);
+            let xb: &[L; 12] = self.block(x, b);
+            let out: &mut [L; 12] = self.block_mut(xdot, b);
             let (f, tau) = self.body_load(b, s);
             let fr = &s.frames[b];
             let tau_body = mat_t_vec(&fr.rot, &tau);
             let w = &fr.omega_body;
-            let gyro = cross(w, &mat_vec(&mt.inertia, w));
+            let gyro = cross(w, &mat_vec(&inertia, w));
             let (alpha, pdd) = if mt.decoupled {
-                let alpha = mat_vec(&mt.inv_inertia_com, &sub(&tau_body, &gyro));
+                let alpha = mat_vec(&inv_inertia_com, &sub(&tau_body, &gyro));
                 (alpha, [f[0] * inv_m, f[1] * inv_m, f[2] * inv_m - mt.gravity])
             } else {
-                let sm = &mt.first_moment;
                 let centripetal = cross(w, &cross(w, sm));
                 let linear = sub(&mat_t_vec(&fr.rot, &f), &centripetal);
                 let coupling = cross(sm, &linear);
@@ -567,7 +649,7 @@ impl PhysicalKernel {
                     tau_body[1] - gyro[1] - coupling[1] * inv_m,
                     tau_body[2] - gyro[2] - coupling[2] * inv_m,
                 ];
-                let alpha = mat_vec(&mt.inv_inertia_com, &rhs);
+                let alpha = mat_vec(&inv_inertia_com, &rhs);
                 let a_body = sub(&linear, &cross(&alpha, sm));
                 let a = mat_vec(&fr.rot, &[a_body[0] * inv_m, a_body[1] * inv_m, a_body[2] * inv_m]);
                 (alpha, [a[0], a[1], a[2] - mt.gravity])
@@ -592,12 +674,13 @@ impl PhysicalKernel {
         }
     }
 
-    fn planar_accelerations(&self, x: &[f64], xdot: &mut [f64], s: &Scratch) {
+    #[inline(always)]
+    fn planar_accelerations<L: Lane>(&self, x: &[L], xdot: &mut [L], s: &Scratch<L>) {
         let mt = &self.mass;
         let inv_m = mt.inv_total_mass;
         for b in 0..self.n_bodies {
-            let xb: &[f64; 6] = self.block(x, b);
-            let out: &mut [f64; 6] = self.block_mut(xdot, b);
+            let xb: &[L; 6] = self.block(x, b);
+            let out: &mut [L; 6] = self.block_mut(xdot, b);
             let (f, tau) = self.body_load(b, s);
             // The x–z plane's torque is the y component of ρ × F with the sign of θ (x toward z).
             let tau = -tau[1];

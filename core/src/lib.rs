@@ -27,6 +27,7 @@ mod error;
 mod integrator;
 mod jacobian;
 mod kernel;
+mod lanes;
 mod layout;
 mod model;
 mod noise;
@@ -41,6 +42,7 @@ mod trig;
 
 pub use error::{DivergenceCause, SpineError};
 pub use jacobian::{Linearization, TangentOutputs, Tangents};
+pub use lanes::LanePath;
 pub use layout::StateLayout;
 pub use model::{MAX_CABLES, MAX_STATES, SpineModel};
 pub use noise::Disturbance;

@@ -1,7 +1,10 @@
 //! The simulator: a model plus its state, step counter and disturbance source.
 
-use crate::error::SpineError;
-use crate::model::SpineModel;
+use arrayvec::ArrayVec;
+
+use crate::error::{DivergenceCause, SpineError};
+use crate::lanes::{LANES, LaneBlock, LanePath};
+use crate::model::{MAX_STATES, SpineModel};
 use crate::noise::Disturbance;
 use crate::params::SpineParams;
 
@@ -103,17 +106,119 @@ impl Spine {
                 d.apply(&mut x, self.model.dof());
             }
             if let Err(cause) = self.model.state_fault(&x) {
-                return Err(SpineError::Diverged {
-                    time: self.time(),
-                    reason: cause.to_string(),
-                    cause,
-                });
+                return Err(self.diverged(cause));
             }
         }
         self.state = x;
         self.disturbance = noise;
         self.steps += n_steps;
         Ok(())
+    }
+
+    /// The error of a step from the current time that diverged.
+    fn diverged(&self, cause: DivergenceCause) -> SpineError {
+        SpineError::Diverged {
+            time: self.time(),
+            reason: cause.to_string(),
+            cause,
+        }
+    }
+
+    /// [`Self::advance`] of every spine with its input, each result and each spine's state,
+    /// clock and disturbance stream exactly, bit for bit, as that call would leave them (a
+    /// refused input or a diverging step changes nothing of that spine). The spines with a
+    /// valid input that share the parameters and clock phase (steps modulo
+    /// `control_substeps`) of the first such spine are integrated four at a time in SIMD lanes
+    /// ([`SpineModel::integrate_lanes`]); the others, and a last single one, step alone.
+    ///
+    /// # Panics
+    /// If `inputs` is not one per spine.
+    pub fn advance_all(spines: &mut [&mut Spine], inputs: &[&[f64]], n_steps: u64) -> Vec<Result<(), SpineError>> {
+        assert_eq!(spines.len(), inputs.len(), "one input per spine");
+        let mut results: Vec<_> = spines.iter().zip(inputs).map(|(s, u)| s.model.check_input(u)).collect();
+        let lead = (0..spines.len()).find(|&i| results[i].is_ok() && spines[i].model.uses_kernel());
+        let mut lanes: Vec<usize> = Vec::with_capacity(spines.len());
+        if let Some(lead) = lead {
+            let substeps = u64::from(spines[lead].params().control_substeps);
+            let phase = spines[lead].steps % substeps;
+            for i in lead..spines.len() {
+                let fits = results[i].is_ok()
+                    && spines[i].steps % substeps == phase
+                    && (i == lead || spines[i].params() == spines[lead].params());
+                if fits {
+                    lanes.push(i);
+                }
+            }
+        }
+        let mut in_lanes = lanes.iter().peekable();
+        for i in 0..spines.len() {
+            if in_lanes.next_if_eq(&&i).is_none() && results[i].is_ok() {
+                results[i] = spines[i].advance(inputs[i], n_steps);
+            }
+        }
+        for group in lanes.chunks(LANES) {
+            if let [i] = *group {
+                results[i] = spines[i].advance(inputs[i], n_steps);
+            } else {
+                Self::advance_lanes(spines, inputs, group, n_steps, &mut results);
+            }
+        }
+        results
+    }
+
+    /// [`Self::advance`] of the 2 to 4 spines `group` (one model, one clock phase, valid
+    /// inputs) in lanes: the same chunks, disturbances and divergence checks per lane.
+    fn advance_lanes(
+        spines: &mut [&mut Spine],
+        inputs: &[&[f64]],
+        group: &[usize],
+        n_steps: u64,
+        results: &mut [Result<(), SpineError>],
+    ) {
+        let lead = &spines[group[0]];
+        let (ns, nc, dof) = (lead.model.n_states(), lead.model.n_cables(), lead.model.dof());
+        let substeps = u64::from(lead.params().control_substeps);
+        let start = lead.steps;
+        let mut block = LaneBlock::gather(group.len(), ns, nc, |l| &spines[group[l]].state, |l| inputs[group[l]]);
+        let mut noise: ArrayVec<Option<Disturbance>, LANES> =
+            group.iter().map(|&i| spines[i].disturbance.clone()).collect();
+        let mut fault: [Option<DivergenceCause>; LANES] = Default::default();
+        let mut x = [0.0; MAX_STATES];
+        let x = &mut x[..ns];
+        let mut done = 0;
+        while done < n_steps && fault[..group.len()].iter().any(Option::is_none) {
+            let to_boundary = substeps - (start + done) % substeps;
+            let chunk = to_boundary.min(n_steps - done);
+            let kernel = spines[group[0]].model.kernel().expect("lanes are for kernel models");
+            kernel.integrate_x4(&mut block.x, &block.u, chunk as usize, LanePath::Dispatched);
+            done += chunk;
+            let disturbed = (start + done).is_multiple_of(substeps);
+            for (lane, &i) in group.iter().enumerate() {
+                if fault[lane].is_some() {
+                    continue;
+                }
+                block.state(lane, x);
+                if let Some(d) = noise[lane].as_mut()
+                    && disturbed
+                {
+                    d.apply(x, dof);
+                    block.set_state(lane, x);
+                }
+                fault[lane] = spines[i].model.state_fault(x).err();
+            }
+        }
+        for ((lane, &i), noise) in group.iter().enumerate().zip(noise) {
+            let s = &mut *spines[i];
+            results[i] = match fault[lane].take() {
+                Some(cause) => Err(s.diverged(cause)),
+                None => {
+                    block.state(lane, &mut s.state);
+                    s.disturbance = noise;
+                    s.steps += n_steps;
+                    Ok(())
+                }
+            };
+        }
     }
 
     /// One internal step.

@@ -4,10 +4,12 @@
 //! angle, and they were a third of a 3D kernel evaluation. Here one range reduction serves
 //! both, and the whole computation is a fixed sequence of IEEE additions and multiplications
 //! (no FMA, no table, no branch on the value but the quadrant), so it gives the same bits on
-//! every platform and can later be evaluated lane by lane in SIMD registers with the same
-//! results. Accuracy: within 2 ulp of the correctly rounded value for |x| ≤ 2^19 (tested
+//! every platform and is evaluated lane by lane in SIMD registers with the same results
+//! ([`sin_cos_x4`], for the kernel's four-environment lanes). Accuracy: within 2 ulp of the correctly rounded value for |x| ≤ 2^19 (tested
 //! against std); larger or non-finite angles go to std (they never occur in a valid state,
 //! but must still give a finite sine, or NaN for NaN).
+
+use crate::lanes::{F64x4, LANES, Lane, lanes};
 
 /// π/2 split into three parts (Cody–Waite): the first two have short mantissas (their
 /// trailing 22 and 21 bits are zero), so `k · PIO2_HI` and `k · PIO2_MID` are exact for
@@ -56,16 +58,8 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     if !reducible {
         return (x.sin(), x.cos());
     }
-    let k = (x * TWO_OVER_PI + ROUND_MAGIC) - ROUND_MAGIC;
-    let r = ((x - k * PIO2_HI) - k * PIO2_MID) - k * PIO2_LO;
-    let r2 = r * r;
-    // Horner, written out: a loop over the coefficient arrays did not unroll.
-    let [s1, s3, s5, s7, s9, s11, s13, s15] = SIN_COEFFS;
-    let ps = s1 + r2 * (s3 + r2 * (s5 + r2 * (s7 + r2 * (s9 + r2 * (s11 + r2 * (s13 + r2 * s15))))));
-    let s = r + r * (r2 * ps);
-    let [c4, c6, c8, c10, c12, c14, c16] = COS_COEFFS;
-    let pc = c4 + r2 * (c6 + r2 * (c8 + r2 * (c10 + r2 * (c12 + r2 * (c14 + r2 * c16)))));
-    let c = 1.0 - 0.5 * r2 + (r2 * r2) * pc;
+    let (k, s, c) = reduced(x);
+    let k = k - ROUND_MAGIC;
     // k is an exact integer of magnitude < 2^19: the cast is exact.
     match (k as i64) & 3 {
         0 => (s, c),
@@ -73,6 +67,55 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
         2 => (-s, -c),
         _ => (-c, s),
     }
+}
+
+/// [`sin_cos`] of four lanes: the same operations per lane, the quadrant chosen by selects on
+/// bit patterns instead of a branch; a lane that is not reducible (large or non-finite) is
+/// recomputed by [`sin_cos`] itself.
+#[inline(always)]
+pub(crate) fn sin_cos_x4(x: F64x4) -> (F64x4, F64x4) {
+    let (shifted, s, c) = reduced(x);
+    // `shifted` = 1.5 · 2^52 + k has a unit last place: its mantissa is 2^51 + k, whose two
+    // low bits are k mod 4, the quadrant [`sin_cos`] matches on.
+    let q = shifted.to_bits();
+    let (s, c) = (s.to_bits(), c.to_bits());
+    const SIGN: u64 = 1 << 63;
+    // Quadrants 1 and 3 swap sine and cosine; the sine is negated in 2 and 3, the cosine in
+    // 1 and 2 (negation flips the sign bit, as `-s` does).
+    let swap = lanes!(i => 0u64.wrapping_sub(q[i] & 1));
+    let sin = lanes!(i => ((c[i] & swap[i]) | (s[i] & !swap[i])) ^ ((q[i] << 62) & SIGN));
+    let cos = lanes!(i => ((s[i] & swap[i]) | (c[i] & !swap[i])) ^ ((q[i].wrapping_add(1) << 62) & SIGN));
+    let (mut sin, mut cos) = (F64x4::from_bits(sin), F64x4::from_bits(cos));
+    // Written so that NaN is not reducible, as in [`sin_cos`].
+    let reducible = lanes!(i => x.0[i].abs() <= REDUCTION_LIMIT);
+    if reducible != [true; LANES] {
+        for i in 0..LANES {
+            if !reducible[i] {
+                (sin.0[i], cos.0[i]) = sin_cos(x.0[i]);
+            }
+        }
+    }
+    (sin, cos)
+}
+
+/// The reduction and both polynomials: `(x · 2/π + 1.5 · 2^52, sin r, cos r)` with
+/// `r = x − k π/2`, `k` the nearest integer to `x · 2/π`. Meaningful for reducible `x`.
+#[inline(always)]
+fn reduced<L: Lane>(x: L) -> (L, L, L) {
+    let shifted = x * TWO_OVER_PI + ROUND_MAGIC;
+    let k = shifted - ROUND_MAGIC;
+    let r = ((x - k * PIO2_HI) - k * PIO2_MID) - k * PIO2_LO;
+    let r2 = r * r;
+    let c = L::splat;
+    // Horner, written out: a loop over the coefficient arrays did not unroll.
+    let [s1, s3, s5, s7, s9, s11, s13, s15] = SIN_COEFFS;
+    let ps =
+        c(s1) + r2 * (c(s3) + r2 * (c(s5) + r2 * (c(s7) + r2 * (c(s9) + r2 * (c(s11) + r2 * (c(s13) + r2 * s15))))));
+    let s = r + r * (r2 * ps);
+    let [c4, c6, c8, c10, c12, c14, c16] = COS_COEFFS;
+    let pc = c(c4) + r2 * (c(c6) + r2 * (c(c8) + r2 * (c(c10) + r2 * (c(c12) + r2 * (c(c14) + r2 * c16)))));
+    let cs = c(1.0) - r2 * 0.5 + (r2 * r2) * pc;
+    (shifted, s, cs)
 }
 
 #[cfg(test)]
@@ -115,6 +158,32 @@ mod tests {
         assert!(s.is_nan() && c.is_nan());
         let (s, c) = sin_cos(f64::INFINITY);
         assert!(s.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn the_four_lane_form_gives_the_scalar_bits_in_every_lane() {
+        let special = [
+            0.0,
+            -0.0,
+            REDUCTION_LIMIT,
+            -REDUCTION_LIMIT,
+            1e6,
+            -1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let grid = (-20_000..=20_000).map(|i| f64::from(i) * 1.3e-3 * std::f64::consts::PI);
+        let xs: Vec<f64> = grid.chain(special).collect();
+        for (j, quad) in xs.chunks(LANES).enumerate() {
+            // Rotate the values through the lanes so that every lane sees every kind.
+            let x = F64x4(std::array::from_fn(|l| quad[(l + j) % quad.len()]));
+            let (s, c) = sin_cos_x4(x);
+            for l in 0..LANES {
+                let (es, ec) = sin_cos(x.0[l]);
+                let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+                assert!(same(s.0[l], es) && same(c.0[l], ec), "x = {:e}", x.0[l]);
+            }
+        }
     }
 
     #[test]
