@@ -83,8 +83,9 @@ impl Lane for f64 {
     }
 }
 
-/// Lanes per [`F64x4`].
-pub(crate) const LANES: usize = 4;
+/// Environments per pass of the kernel's SIMD lanes ([`SpineModel::integrate_lanes`],
+/// [`crate::Spine::advance_all`]).
+pub const LANES: usize = 4;
 
 /// Four `f64` lanes, one environment each. Aligned to 32 bytes so that a lane vector is one
 /// AVX2 register load; the elementwise operations are plain array loops that LLVM turns into

@@ -6,14 +6,21 @@
 //! whichever thread runs it, so the result does not depend on the number of threads (tested
 //! bit for bit in `env/tests/test_vector.py`).
 //!
+//! Within a run, environments go in groups of [`LANES`]: each maps its action
+//! ([`BendTask::begin_step`]), the group's spines take their control step together
+//! ([`Spine::advance_all`]: the model's kernel in SIMD lanes, four environments per pass, the
+//! same bits as one at a time), and each computes its reward, termination and observation
+//! ([`BendTask::finish_step`]).
+//!
 //! Handing work to another thread costs microseconds (about 15 µs per call measured on a
 //! busy 2-core machine), as much as a dozen 2D control steps. A batch is therefore split only
 //! into runs of at least [`MIN_RUN_WORK`] units of work, about 100 µs of stepping, and a batch
 //! too small for two such runs stays on the calling thread.
 
 use rayon::prelude::*;
+use ultraspine_core::{LANES, Spine};
 
-use crate::bend::{BendTask, StepReport};
+use crate::bend::{BendTask, PendingStep, StepReport};
 
 /// The least work in one run of environments, in units of one internal step of one state
 /// entry (≈ 0.06 µs). Measured per environment and control step (`BendTaskBatch.step`, one
@@ -51,9 +58,10 @@ pub struct Workers {
 /// was skipped.
 pub type Outcome = Option<(StepReport, bool)>;
 
-/// One environment's share of a batch step, as the zipped iterators yield it: the
-/// environment and its observation row, its action row and whether it is skipped.
-type Lane<'a> = ((&'a mut BendTask, &'a mut [f32]), (&'a [f32], &'a bool));
+/// One group of up to [`LANES`] environments' share of a batch step, as the zipped chunk
+/// iterators yield it: the environments and their observation rows, their action rows and
+/// whether each is skipped.
+type Group<'a> = ((&'a mut [BendTask], &'a mut [f32]), (&'a [f32], &'a [bool]));
 
 impl Workers {
     /// `num_threads`: None for rayon's global pool, 1 for the calling thread only, n for a
@@ -107,34 +115,25 @@ impl Workers {
         obs: &mut [f32],
         d: usize,
     ) -> Vec<Outcome> {
-        let one = |((e, obs), (a, &skip)): Lane<'_>| {
-            let outcome = (!skip).then(|| {
-                let r = e.step(a);
-                let truncated = limit.is_some_and(|l| e.elapsed() >= l);
-                e.set_done(r.terminated || truncated);
-                (r, truncated)
-            });
-            e.observe(obs);
-            outcome
-        };
+        let group = |g: Group<'_>| step_group(g, m, d, limit);
         let pool = match &self.threads {
             Threads::Own(pool) => Some(pool),
             Threads::Global => None,
             Threads::Caller => {
-                return sequential(envs, actions, m, skip, obs, d, one);
+                return sequential(envs, actions, m, skip, obs, d, group);
             }
         };
         let threads = pool.map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
         if threads < 2 || envs.len() < 2 * self.min_run {
-            return sequential(envs, actions, m, skip, obs, d, one);
+            return sequential(envs, actions, m, skip, obs, d, group);
         }
-        let min_run = self.min_run;
+        let min_groups = self.min_run.div_ceil(LANES);
         let mut run = move || {
-            envs.par_iter_mut()
-                .zip(obs.par_chunks_mut(d))
-                .zip(actions.par_chunks(m).zip(skip.par_iter()))
-                .with_min_len(min_run)
-                .map(one)
+            envs.par_chunks_mut(LANES)
+                .zip(obs.par_chunks_mut(LANES * d))
+                .zip(actions.par_chunks(LANES * m).zip(skip.par_chunks(LANES)))
+                .with_min_len(min_groups)
+                .flat_map_iter(group)
                 .collect()
         };
         match pool {
@@ -142,6 +141,39 @@ impl Workers {
             None => run(),
         }
     }
+}
+
+/// Step the environments of one group not skipped, their spines together; mark each done
+/// when it terminated or reached `limit` steps; write every environment's observation.
+fn step_group(((envs, obs), (actions, skip)): Group<'_>, m: usize, d: usize, limit: Option<u64>) -> Vec<Outcome> {
+    let pending: Vec<Option<PendingStep>> = envs
+        .iter_mut()
+        .zip(actions.chunks(m))
+        .zip(skip)
+        .map(|((e, a), &skip)| (!skip).then(|| e.begin_step(a)))
+        .collect();
+    let n_steps = u64::from(envs[0].spine().params().control_substeps);
+    let (spines, inputs): (Vec<&mut Spine>, Vec<&[f64]>) = envs
+        .iter_mut()
+        .zip(&pending)
+        .filter_map(|(e, p)| Some((e.spine_mut(), p.as_ref()?.rest_lengths())))
+        .unzip();
+    let mut spines = spines;
+    let mut results = Spine::advance_all(&mut spines, &inputs, n_steps).into_iter();
+    envs.iter_mut()
+        .zip(obs.chunks_mut(d))
+        .zip(&pending)
+        .map(|((e, obs), p)| {
+            let outcome = p.as_ref().map(|p| {
+                let r = e.finish_step(p, results.next().expect("one result per stepped environment"));
+                let truncated = limit.is_some_and(|l| e.elapsed() >= l);
+                e.set_done(r.terminated || truncated);
+                (r, truncated)
+            });
+            e.observe(obs);
+            outcome
+        })
+        .collect()
 }
 
 /// The batch on the calling thread, in order.
@@ -152,14 +184,14 @@ fn sequential<F>(
     skip: &[bool],
     obs: &mut [f32],
     d: usize,
-    one: F,
+    group: F,
 ) -> Vec<Outcome>
 where
-    F: Fn(Lane<'_>) -> Outcome,
+    F: Fn(Group<'_>) -> Vec<Outcome>,
 {
-    envs.iter_mut()
-        .zip(obs.chunks_mut(d))
-        .zip(actions.chunks(m).zip(skip))
-        .map(one)
+    envs.chunks_mut(LANES)
+        .zip(obs.chunks_mut(LANES * d))
+        .zip(actions.chunks(LANES * m).zip(skip.chunks(LANES)))
+        .flat_map(group)
         .collect()
 }

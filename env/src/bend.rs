@@ -562,6 +562,25 @@ impl StepReport {
     }
 }
 
+/// What [`BendTask::begin_step`] leaves for [`BendTask::finish_step`].
+#[derive(Clone, Copy, Debug)]
+pub struct PendingStep {
+    /// The step's rest lengths, m (the first `n_cables`).
+    rest_lengths: [f64; ultraspine_core::MAX_CABLES],
+    n_cables: usize,
+    /// Action components clipped.
+    clipped: u32,
+    /// Mean squared change of the normalised action.
+    rate: f64,
+}
+
+impl PendingStep {
+    /// The rest lengths the spine steps under, m.
+    pub fn rest_lengths(&self) -> &[f64] {
+        &self.rest_lengths[..self.n_cables]
+    }
+}
+
 /// Serialisable snapshot of a [`BendTask`] (pickling).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Snapshot {
@@ -673,20 +692,40 @@ impl BendTask {
 
     /// One control step. The action must be finite and of the right length (checked by the
     /// caller with [`BendTask::check_action`]); out-of-range entries are clipped and counted.
+    /// The three parts of [`Self::begin_step`], the spine's control step and
+    /// [`Self::finish_step`], which the batch runs with the spines of several environments
+    /// stepped together in between.
     pub fn step(&mut self, action: &[f32]) -> StepReport {
+        let pending = self.begin_step(action);
+        let result = self.spine.control_step(pending.rest_lengths());
+        self.finish_step(&pending, result)
+    }
+
+    /// The first part of [`Self::step`]: map the action to rest lengths and count the step.
+    pub fn begin_step(&mut self, action: &[f32]) -> PendingStep {
         // A borrow, not an Arc clone: every environment of a batch shares this Arc, and its
         // reference count is one cache line that parallel batch threads would fight over.
         let setup = &*self.setup;
-        let cfg = &setup.config;
         let m = setup.n_cables;
         let mut u = [0.0f64; ultraspine_core::MAX_CABLES];
         let (clipped, rate) = setup.apply_action(self.k, action, &mut self.prev_action, &mut u[..m]);
-        let u = &u[..m];
-        self.rest_lengths.copy_from_slice(u);
+        self.rest_lengths.copy_from_slice(&u[..m]);
         self.clipped_total += u64::from(clipped);
         self.k += 1;
         self.elapsed += 1;
-        let mut reason = match self.spine.control_step(u) {
+        PendingStep {
+            rest_lengths: u,
+            n_cables: m,
+            clipped,
+            rate,
+        }
+    }
+
+    /// The last part of [`Self::step`], after the spine's control step under
+    /// `pending.rest_lengths()` returned `result`: termination, errors and reward.
+    pub fn finish_step(&self, pending: &PendingStep, result: Result<(), SpineError>) -> StepReport {
+        let cfg = &self.setup.config;
+        let mut reason = match result {
             Ok(()) => None,
             Err(SpineError::Diverged {
                 cause: DivergenceCause::EulerSingularity { .. },
@@ -706,19 +745,25 @@ impl BendTask {
         let mut r = StepReport {
             reward_position: -cfg.position_weight * pos,
             reward_angle: -cfg.angle_weight * ang,
-            reward_action_rate: -cfg.action_rate_weight * rate,
+            reward_action_rate: -cfg.action_rate_weight * pending.rate,
             reward_termination: if terminated { -cfg.termination_penalty } else { 0.0 },
             position_error: pos,
             angle_error: ang,
             top_position_error: top_pos,
             top_angle_error: top_ang,
-            clipped,
+            clipped: pending.clipped,
             terminated,
             reason,
             reward: 0.0,
         };
         r.reward = r.reward_position + r.reward_angle + r.reward_action_rate + r.reward_termination;
         r
+    }
+
+    /// The spine, for the batch to step several environments' spines together between
+    /// [`Self::begin_step`] and [`Self::finish_step`].
+    pub(crate) fn spine_mut(&mut self) -> &mut Spine {
+        &mut self.spine
     }
 
     /// Mean and top position and angle errors against the reference at the current step.

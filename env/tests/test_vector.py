@@ -23,15 +23,21 @@ def test_make_vec_returns_native_env(env_id):
     assert venv.observation_space.contains(obs)
 
 
+# The batch steps its sub-environments' spines four at a time in SIMD lanes (env/src/batch.rs):
+# 3 is one padded group; "split" is enough sub-environments for two runs on two threads (2D
+# 150 = 37 groups and 2 left, 3D 11 = 2 groups and 3 left), each lane equal to a single env.
 @pytest.mark.parametrize("kwargs", [{}, {"noise": True, "reset_noise_scale": 1e-3}])
-def test_vector_equals_sequential_envs_step_for_step(env_id, kwargs):
-    venv = gym.make_vec(env_id, num_envs=N, max_episode_steps=LIMIT, **kwargs)
-    envs = [gym.make(env_id, max_episode_steps=LIMIT, **kwargs) for _ in range(N)]
+@pytest.mark.parametrize(("num_envs", "num_threads"), [(N, None), ("split", 1), ("split", 2)])
+def test_vector_equals_sequential_envs_step_for_step(env_id, kwargs, num_envs, num_threads):
+    if num_envs == "split":
+        num_envs = 150 if "2D" in env_id else 11
+    venv = gym.make_vec(env_id, num_envs=num_envs, max_episode_steps=LIMIT, num_threads=num_threads, **kwargs)
+    envs = [gym.make(env_id, max_episode_steps=LIMIT, **kwargs) for _ in range(num_envs)]
     obs, _ = venv.reset(seed=5)
     single = [e.reset(seed=5 + i)[0] for i, e in enumerate(envs)]
     assert np.array_equal(obs, np.stack(single))
     rng = np.random.default_rng(0)
-    pending = [False] * N
+    pending = [False] * num_envs
     resets = 0
     for _ in range(2 * LIMIT + 7):
         actions = rng.uniform(-1.2, 1.2, size=venv.action_space.shape).astype(np.float32)
@@ -49,7 +55,7 @@ def test_vector_equals_sequential_envs_step_for_step(env_id, kwargs):
             assert rewards[i] == r and term[i] == t and trunc[i] == tr
             pending[i] = t or tr
             resets += pending[i]
-    assert resets >= 2 * N
+    assert resets >= 2 * num_envs
 
 
 # Enough sub-environments that the batch is split into several runs (env/src/batch.rs sizes a
