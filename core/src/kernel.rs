@@ -31,6 +31,17 @@
 //! on every platform. It differs from the generic path by rounding only (per-step agreement
 //! and trajectory drift are measured in `tests/kernel.rs`). The legacy variants, the legacy
 //! staging, and every derivative (dual numbers) keep the generic path.
+//!
+//! Lanes: every evaluation and the integrator are generic over a lane scalar
+//! ([`crate::lanes::Lane`]): `f64`, one environment, or [`F64x4`], four states of this model
+//! side by side ([`PhysicalKernel::integrate_x4`]). The code is the same for both; what would
+//! branch on a value (a slack cable, a cable without tension) is a mask, the accumulation a
+//! select of the operand's IEEE identity (`acc − select(m, f, +0)`), and a cable is skipped
+//! only when it is slack in every lane (for `f64`, the scalar branch as before). So each lane
+//! gives the scalar kernel's bits (`tests/lanes.rs`). The lane code is compiled for AVX2 when
+//! the CPU has it (runtime dispatch by `multiversion`, `integrate_x4_dispatched`) and for the
+//! baseline target otherwise; every function on the way is `#[inline(always)]` so that the
+//! AVX2 clone holds the whole integrator.
 
 use arrayvec::ArrayVec;
 

@@ -27,6 +27,9 @@ use crate::bend::{BendTask, PendingStep, StepReport};
 /// thread): Bend2D (1 internal step × 6 states) 1.3 µs, Bend3D n = 3 (10 × 36) 22 µs, i.e.
 /// about 0.06 µs per unit plus [`FIXED_WORK_PER_ENV`] units of action mapping, reward,
 /// observation and collision test. 1600 units: runs of 73 environments in 2D, 5 in 3D n = 3.
+/// Runs are whole groups of [`LANES`] environments (2D 19 groups, 3D 2), and these figures
+/// were measured before the spines were stepped in SIMD lanes, which make the 3D step about
+/// 2.5× cheaper: a 3D run of 8 environments is about 70 µs, still well above the hand-off.
 pub const MIN_RUN_WORK: usize = 1600;
 
 /// The part of one environment's control step that does not scale with the model, in the
