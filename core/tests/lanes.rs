@@ -135,14 +135,18 @@ fn every_lane_path_equals_scalar_single_steps_bit_for_bit_for_every_batch_size_u
 fn a_group_with_every_cable_slack_in_one_lane_and_taut_in_another_matches_the_scalar_kernel() {
     let mut cases = Cases(5);
     for (label, model) in models() {
-        let (x, u) = cases.case(&model);
-        let mut lengths = vec![0.0; model.n_cables()];
-        model.cable_lengths(&x, &mut lengths);
-        let all_slack: Vec<f64> = lengths.iter().map(|l| l * 1.5).collect();
-        let all_taut: Vec<f64> = lengths.iter().map(|l| l * 0.9).collect();
-        let xs = [x.clone(), x.clone(), x.clone()].concat();
-        let us = [all_slack, all_taut, u].concat();
-        check_batch(label, &model, &xs, &us, 3);
+        // A random state, and the rest pose, whose exact zeros give zero (and negative zero)
+        // chord components and forces: a slack lane's accumulators must keep their signs.
+        let (random, u) = cases.case(&model);
+        for x in [random, model.rest_state()] {
+            let mut lengths = vec![0.0; model.n_cables()];
+            model.cable_lengths(&x, &mut lengths);
+            let all_slack: Vec<f64> = lengths.iter().map(|l| l * 1.5).collect();
+            let all_taut: Vec<f64> = lengths.iter().map(|l| l * 0.9).collect();
+            let xs = [x.clone(), x.clone(), x.clone()].concat();
+            let us = [all_slack, all_taut, u.clone()].concat();
+            check_batch(label, &model, &xs, &us, 3);
+        }
     }
 }
 
