@@ -44,13 +44,36 @@ enum Map {
 }
 
 impl SpineModel {
-    /// Jacobians of the continuous dynamics ẋ = f(x, u) at (x, u).
+    /// Jacobians of the continuous dynamics ẋ = f(x, u) at (x, u). With a kernel (see
+    /// [`SpineModel::uses_kernel`]) from the kernel's tangent-linear code, otherwise
+    /// [`Self::continuous_jacobian_dual`]; the value is [`SpineModel::derivative`]'s.
     pub fn continuous_jacobian(&self, x: &[f64], u: &[f64]) -> Linearization {
-        self.linearize(x, u, Map::Continuous)
+        match self.kernel() {
+            Some(kernel) => kernel.continuous_jacobian(x, u),
+            None => self.continuous_jacobian_dual(x, u),
+        }
     }
 
     /// Jacobians of the discrete map of `n_steps` internal steps at (x, u), no disturbance.
+    /// With a kernel from the kernel's tangent-linear code chained through the stages,
+    /// otherwise [`Self::discrete_jacobian_dual`]; the value is [`SpineModel::integrate`]'s.
     pub fn discrete_jacobian(&self, x: &[f64], u: &[f64], n_steps: usize) -> Linearization {
+        match self.kernel() {
+            Some(kernel) => kernel.discrete_jacobian(x, u, n_steps),
+            None => self.discrete_jacobian_dual(x, u, n_steps),
+        }
+    }
+
+    /// [`Self::continuous_jacobian`] by dual numbers through the generic code, for every
+    /// variant (values from the kernel where it applies): the reference the kernel's
+    /// Jacobians are tested against.
+    pub fn continuous_jacobian_dual(&self, x: &[f64], u: &[f64]) -> Linearization {
+        self.linearize(x, u, Map::Continuous)
+    }
+
+    /// [`Self::discrete_jacobian`] by dual numbers through the generic code (stage values
+    /// from the kernel where it applies).
+    pub fn discrete_jacobian_dual(&self, x: &[f64], u: &[f64], n_steps: usize) -> Linearization {
         self.linearize(x, u, Map::Discrete(n_steps))
     }
 

@@ -47,11 +47,11 @@ const MAX_STATES: usize = 12 * MAX_VERTEBRAE;
 /// model keeps the generic path, which reports it the way it always has.
 const DEGENERATE_INERTIA: f64 = 1e-12;
 
-type V3 = [f64; 3];
-type M3 = [[f64; 3]; 3];
+pub(crate) type V3 = [f64; 3];
+pub(crate) type M3 = [[f64; 3]; 3];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Geometry {
+pub(crate) enum Geometry {
     /// `(x, z, θ)` per body; node and slot coordinates are `(x, 0, z)` as in the generic model.
     Planar,
     /// `(x, y, z, T, G, P)` per body, `Rot = R3(P) R2(G) R1(T)`.
@@ -60,73 +60,73 @@ enum Geometry {
 
 /// Mass properties shared by every moving body (one node table for all vertebrae).
 #[derive(Clone, Copy, Debug)]
-struct MassTerms {
+pub(crate) struct MassTerms {
     /// 1 / (node mass × node count), 1/kg.
-    inv_total_mass: f64,
+    pub(crate) inv_total_mass: f64,
     /// First moment `m Σ t_j`, body frame, kg m.
-    first_moment: V3,
+    pub(crate) first_moment: V3,
     /// Whether `Σ t_j` is exactly zero (then the translational and rotational equations
     /// decouple and the coupling terms are skipped, as the generic model does).
-    decoupled: bool,
+    pub(crate) decoupled: bool,
     /// Inertia about the body origin, body frame, kg m² (spatial).
-    inertia: M3,
+    pub(crate) inertia: M3,
     /// Inverse inertia about the centre of mass, body frame, 1/(kg m²) (spatial).
-    inv_inertia_com: M3,
+    pub(crate) inv_inertia_com: M3,
     /// Planar: inverse of the scalar inertia about the centre of mass.
-    inv_planar_inertia_com: f64,
+    pub(crate) inv_planar_inertia_com: f64,
     /// Gravitational acceleration along −z, m/s².
-    gravity: f64,
+    pub(crate) gravity: f64,
 }
 
 /// The kernel: the tables of one model. Immutable; every evaluation uses its own scratch.
 #[derive(Clone, Debug)]
 pub(crate) struct PhysicalKernel {
-    geometry: Geometry,
+    pub(crate) geometry: Geometry,
     /// RK4 (else forward Euler).
-    rk4: bool,
+    pub(crate) rk4: bool,
     /// Internal step h, s.
-    step: f64,
-    n_bodies: usize,
-    n_states: usize,
+    pub(crate) step: f64,
+    pub(crate) n_bodies: usize,
+    pub(crate) n_states: usize,
     /// First state index of each moving body's block ([`crate::StateLayout::block`]). Inside
     /// a block the kernel reads the layout's order, checked when the kernel is built:
     /// positions, angles, then their rates.
-    block_start: ArrayVec<usize, MAX_VERTEBRAE>,
-    stiffness: f64,
-    damping: f64,
+    pub(crate) block_start: ArrayVec<usize, MAX_VERTEBRAE>,
+    pub(crate) stiffness: f64,
+    pub(crate) damping: f64,
     /// Body-frame coordinates of every slot; the fixed vertebra's slots come first.
-    slot_node: Vec<V3>,
+    pub(crate) slot_node: Vec<V3>,
     /// Slots of moving body b (0-based) are `body_slots[b]..body_slots[b + 1]`.
-    body_slots: Vec<usize>,
+    pub(crate) body_slots: Vec<usize>,
     /// Slots of each cable's lower and upper end, in input order.
-    cable_ends: Vec<[usize; 2]>,
-    mass: MassTerms,
+    pub(crate) cable_ends: Vec<[usize; 2]>,
+    pub(crate) mass: MassTerms,
 }
 
 /// What the kinematic pass leaves for the body pass: one body's rotation and angle terms.
 #[derive(Clone, Copy, Default)]
-struct Frame {
-    rot: M3,
+pub(crate) struct Frame {
+    pub(crate) rot: M3,
     /// Body-frame angular velocity `E q̇_angles` (planar: unused).
-    omega_body: V3,
+    pub(crate) omega_body: V3,
     /// `(sin, cos)` of T and G (spatial) or of θ (planar, first pair).
-    trig: [f64; 4],
+    pub(crate) trig: [f64; 4],
 }
 
 /// Per-evaluation work space, sized to the model (nothing beyond it is initialised).
-struct Scratch {
+pub(crate) struct Scratch {
     /// World position and velocity of every slot, `[x, y, z, ẋ, ẏ, ż]` (one load stream per
     /// cable end).
-    kin: ArrayVec<[f64; 6], MAX_SLOTS>,
+    pub(crate) kin: ArrayVec<[f64; 6], MAX_SLOTS>,
     /// `R t` of the moving slots (lever arms about their body's origin).
-    rho: ArrayVec<V3, MAX_SLOTS>,
+    pub(crate) rho: ArrayVec<V3, MAX_SLOTS>,
     /// Cable force on each slot.
-    force: ArrayVec<V3, MAX_SLOTS>,
-    frames: ArrayVec<Frame, MAX_VERTEBRAE>,
+    pub(crate) force: ArrayVec<V3, MAX_SLOTS>,
+    pub(crate) frames: ArrayVec<Frame, MAX_VERTEBRAE>,
 }
 
 impl Scratch {
-    fn new(kernel: &PhysicalKernel) -> Self {
+    pub(crate) fn new(kernel: &PhysicalKernel) -> Self {
         let n = kernel.slot_node.len();
         Self {
             // The fixed vertebra's slots keep these positions (and zero velocity) for good.
@@ -143,7 +143,7 @@ impl Scratch {
 }
 
 #[inline]
-fn mat_vec(a: &M3, t: &V3) -> V3 {
+pub(crate) fn mat_vec(a: &M3, t: &V3) -> V3 {
     [
         a[0][0] * t[0] + a[0][1] * t[1] + a[0][2] * t[2],
         a[1][0] * t[0] + a[1][1] * t[1] + a[1][2] * t[2],
@@ -152,7 +152,7 @@ fn mat_vec(a: &M3, t: &V3) -> V3 {
 }
 
 #[inline]
-fn mat_t_vec(a: &M3, t: &V3) -> V3 {
+pub(crate) fn mat_t_vec(a: &M3, t: &V3) -> V3 {
     [
         a[0][0] * t[0] + a[1][0] * t[1] + a[2][0] * t[2],
         a[0][1] * t[0] + a[1][1] * t[1] + a[2][1] * t[2],
@@ -161,7 +161,7 @@ fn mat_t_vec(a: &M3, t: &V3) -> V3 {
 }
 
 #[inline]
-fn cross(a: &V3, b: &V3) -> V3 {
+pub(crate) fn cross(a: &V3, b: &V3) -> V3 {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -170,7 +170,7 @@ fn cross(a: &V3, b: &V3) -> V3 {
 }
 
 #[inline]
-fn sub(a: &V3, b: &V3) -> V3 {
+pub(crate) fn sub(a: &V3, b: &V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
@@ -370,7 +370,7 @@ impl PhysicalKernel {
     /// A too-short vector is a caller's bug: fail loudly, as the generic path's indexing does,
     /// rather than let the cable loop (which zips cables with rest lengths) drop cables.
     /// Longer vectors are read up to the model's lengths, as the generic path reads them.
-    fn check_lengths(&self, x: &[f64], u: &[f64]) {
+    pub(crate) fn check_lengths(&self, x: &[f64], u: &[f64]) {
         assert!(x.len() >= self.n_states, "state shorter than the model's");
         assert!(u.len() >= self.cable_ends.len(), "fewer rest lengths than cables");
     }
@@ -391,7 +391,7 @@ impl PhysicalKernel {
     }
 
     #[inline]
-    fn eval(&self, x: &[f64], u: &[f64], xdot: &mut [f64], s: &mut Scratch) {
+    pub(crate) fn eval(&self, x: &[f64], u: &[f64], xdot: &mut [f64], s: &mut Scratch) {
         match self.geometry {
             Geometry::Planar => {
                 self.planar_kinematics(x, s);
@@ -529,7 +529,7 @@ impl PhysicalKernel {
 
     /// Net force and torque about the origin of moving body b, world frame.
     #[inline(always)]
-    fn body_load(&self, b: usize, s: &Scratch) -> (V3, V3) {
+    pub(crate) fn body_load(&self, b: usize, s: &Scratch) -> (V3, V3) {
         let mut f = [0.0; 3];
         let mut tau = [0.0; 3];
         let slots = self.body_slots[b]..self.body_slots[b + 1];

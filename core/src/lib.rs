@@ -27,6 +27,7 @@ mod error;
 mod integrator;
 mod jacobian;
 mod kernel;
+mod kernel_jacobian;
 mod layout;
 mod model;
 mod noise;

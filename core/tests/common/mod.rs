@@ -1,6 +1,8 @@
 //! Test-vector loading shared by the core's integration tests.
 #![allow(dead_code, missing_docs)]
 
+pub mod cases;
+
 use std::collections::HashMap;
 use std::path::PathBuf;
 

@@ -1,0 +1,619 @@
+//! Exact Jacobians of the physical kernel ([`crate::kernel`]): hand-written tangent-linear
+//! code of its operations, body by body, then the chain rule through the integrator's stages.
+//!
+//! Per stage, the continuous Jacobian of the accelerations is assembled from local pieces:
+//!
+//! * **slot kinematics**: a slot's position and velocity move only with its own body's state:
+//!   `∂r/∂q = [1 | w_k × ρ]`, `∂v/∂q̇ = ∂r/∂q` and `∂v/∂q = [0 | ∂ω/∂q_k × ρ + ω × (w_k × ρ)]`,
+//!   with `w_k = R E_k` the world axis of angle k and `ω = R E q̇_angles`;
+//! * **the cable law**: a pulling cable's force `f = T d/L` changes as
+//!   `δf = n (aᵀδd + c nᵀδḋ − (T/L) nᵀδd) + (T/L) δd`, `a = k n + c (ḋ − L̇ n)/L`, and with its
+//!   rest length as `−k n`; a slack cable (or a taut one without tension) contributes nothing,
+//!   decided by the kernel's own arithmetic, so the branch is the one the plant takes;
+//! * **the body loads** (net force and torque about the origin, world frame) of the bodies at
+//!   the cable's two ends, plus the torque's own-body term `δρ × f`;
+//! * **the Newton–Euler solve**: a body's accelerations are a function of its angles, angle
+//!   rates and loads only; its 6 × (angles, rates, loads) Jacobian comes from one evaluation of
+//!   the kernel's equations on dual numbers (a few hundred operations per body).
+//!
+//! So a body's acceleration rows are non-zero only in the columns of the bodies its cables
+//! reach. The discrete map's tangent `X = ∂x⁺/∂(x, u)` (n_states × (n_states + n_cables)) goes
+//! through every stage as `K = A S + [0 B]`, where the rows of `q̇` in `ẋ` are copies of the
+//! stage tangent's velocity rows and only the acceleration rows need the product. Plain `f64`
+//! in a fixed order (no FMA): the same bits on every CPU; the product loops are compiled twice,
+//! for the baseline target and with AVX (chosen at run time), which gives the same bits because
+//! each entry's sum runs in the same order in both (vectorisation is across entries).
+
+use nalgebra::DMatrix;
+
+use crate::jacobian::Linearization;
+use crate::kernel::{Geometry, M3, MassTerms, PhysicalKernel, Scratch, V3, cross, mat_vec};
+use crate::scalar::{Dual, Real};
+
+/// Dual lanes of the spatial body solve: 3 angles, 3 angle rates, force, torque.
+const SPATIAL_LANES: usize = 12;
+/// Dual lanes of the planar body solve: θ, θ̇, force, torque.
+const PLANAR_LANES: usize = 8;
+
+/// Per-body and per-slot quantities of one stage's Jacobian.
+struct Workspace {
+    /// Owning moving body (0-based) of every slot; None for the fixed vertebra's slots.
+    owner: Vec<Option<usize>>,
+    /// State columns `[start, end)` that body b's acceleration rows can be non-zero in.
+    cols: Vec<(usize, usize)>,
+    /// `∂r/∂q` of every slot, 3 × dof (also `∂v/∂q̇`).
+    kr: Vec<[[f64; 6]; 3]>,
+    /// `∂v/∂q` of every slot, 3 × dof.
+    kv: Vec<[[f64; 6]; 3]>,
+    /// Per body: its accelerations' derivatives along (angles, angle rates, force, torque).
+    body: Vec<[[f64; SPATIAL_LANES]; 6]>,
+    /// Per body: the derivative of its loads (force, torque) along the state, 6 × n_states.
+    loads: Vec<f64>,
+    scratch: Scratch,
+}
+
+/// The Jacobian of the moving bodies' accelerations at one state: rows are body-major
+/// (dof rows per body, in the order of the state's acceleration entries).
+struct AccJacobian {
+    /// rows × n_states, row-major.
+    a: Vec<f64>,
+    /// rows × n_cables, row-major.
+    b: Vec<f64>,
+}
+
+impl PhysicalKernel {
+    fn dof(&self) -> usize {
+        match self.geometry {
+            Geometry::Planar => 3,
+            Geometry::Spatial => 6,
+        }
+    }
+
+    fn n_angles(&self) -> usize {
+        match self.geometry {
+            Geometry::Planar => 1,
+            Geometry::Spatial => 3,
+        }
+    }
+
+    fn workspace(&self) -> Workspace {
+        let n_slots = self.slot_node.len();
+        let mut owner = vec![None; n_slots];
+        for b in 0..self.n_bodies {
+            for o in &mut owner[self.body_slots[b]..self.body_slots[b + 1]] {
+                *o = Some(b);
+            }
+        }
+        let dof = self.dof();
+        let mut reach: Vec<(usize, usize)> = (0..self.n_bodies).map(|b| (b, b)).collect();
+        for &[lo, up] in &self.cable_ends {
+            if let (Some(a), Some(b)) = (owner[lo], owner[up]) {
+                for (m, o) in [(a, b), (b, a)] {
+                    reach[m] = (reach[m].0.min(o), reach[m].1.max(o));
+                }
+            }
+        }
+        let cols = reach
+            .iter()
+            .map(|&(lo, hi)| {
+                let starts = (lo..=hi).map(|j| self.block_start[j]);
+                let first = starts.clone().min().expect("a body");
+                (first, starts.max().expect("a body") + 2 * dof)
+            })
+            .collect();
+        Workspace {
+            owner,
+            cols,
+            kr: vec![[[0.0; 6]; 3]; n_slots],
+            kv: vec![[[0.0; 6]; 3]; n_slots],
+            body: vec![[[0.0; SPATIAL_LANES]; 6]; self.n_bodies],
+            loads: vec![0.0; self.n_bodies * 6 * self.n_states],
+            scratch: Scratch::new(self),
+        }
+    }
+
+    fn acc_jacobian(&self) -> AccJacobian {
+        let rows = self.n_bodies * self.dof();
+        AccJacobian {
+            a: vec![0.0; rows * self.n_states],
+            b: vec![0.0; rows * self.cable_ends.len()],
+        }
+    }
+
+    /// ẋ at (x, u) by the kernel (the plant's bits) and the accelerations' Jacobian there.
+    fn stage_jacobian(&self, x: &[f64], u: &[f64], xdot: &mut [f64], ws: &mut Workspace, out: &mut AccJacobian) {
+        self.eval(x, u, xdot, &mut ws.scratch);
+        self.body_solves(x, ws);
+        self.slot_kinematics(x, ws);
+        let ns = self.n_states;
+        for (b, &(c0, c1)) in ws.cols.iter().enumerate() {
+            for row in ws.loads[b * 6 * ns..(b + 1) * 6 * ns].chunks_exact_mut(ns) {
+                row[c0..c1].fill(0.0);
+            }
+        }
+        out.b.fill(0.0);
+        self.cable_tangents(u, ws, out);
+        self.own_torque_tangents(ws);
+        self.assemble_rows(ws, out);
+    }
+
+    /// Each body's accelerations differentiated along its angles, angle rates and loads, by
+    /// dual numbers through the kernel's Newton–Euler equations.
+    fn body_solves(&self, x: &[f64], ws: &mut Workspace) {
+        let s = &ws.scratch;
+        for b in 0..self.n_bodies {
+            let (f, tau) = self.body_load(b, s);
+            let bs = self.block_start[b];
+            let out = &mut ws.body[b];
+            match self.geometry {
+                Geometry::Spatial => {
+                    let seed = |v: f64, lane: usize| Dual::<SPATIAL_LANES>::seeded(v, lane);
+                    let ang = [seed(x[bs + 3], 0), seed(x[bs + 4], 1), seed(x[bs + 5], 2)];
+                    let rates = [seed(x[bs + 9], 3), seed(x[bs + 10], 4), seed(x[bs + 11], 5)];
+                    let fd = [seed(f[0], 6), seed(f[1], 7), seed(f[2], 8)];
+                    let td = [seed(tau[0], 9), seed(tau[1], 10), seed(tau[2], 11)];
+                    let acc = spatial_accelerations(ang, rates, fd, td, &self.mass);
+                    for (row, a) in out.iter_mut().zip(acc) {
+                        *row = a.d;
+                    }
+                }
+                Geometry::Planar => {
+                    let seed = |v: f64, lane: usize| Dual::<PLANAR_LANES>::seeded(v, lane);
+                    let fd = [seed(f[0], 2), seed(f[1], 3), seed(f[2], 4)];
+                    let td = [seed(tau[0], 5), seed(tau[1], 6), seed(tau[2], 7)];
+                    let acc = planar_accelerations(seed(x[bs + 2], 0), seed(x[bs + 5], 1), fd, td, &self.mass);
+                    for (row, a) in out.iter_mut().zip(acc) {
+                        row[..PLANAR_LANES].copy_from_slice(&a.d);
+                    }
+                }
+            }
+        }
+    }
+
+    /// `∂r/∂q` and `∂v/∂q` of every moving slot (`∂v/∂q̇ = ∂r/∂q`).
+    fn slot_kinematics(&self, x: &[f64], ws: &mut Workspace) {
+        let s = &ws.scratch;
+        for b in 0..self.n_bodies {
+            let bs = self.block_start[b];
+            let slots = self.body_slots[b]..self.body_slots[b + 1];
+            match self.geometry {
+                Geometry::Spatial => {
+                    let fr = &s.frames[b];
+                    let [st, ct, sg, cg] = fr.trig;
+                    let (gd, pd) = (x[bs + 10], x[bs + 11]);
+                    // E's columns (see the kernel) and ∂(E q̇)/∂(T, G); E does not depend on P.
+                    let e = [[-1.0, 0.0, 0.0], [0.0, ct, st], [sg, st * cg, -(ct * cg)]];
+                    let de = [
+                        [0.0, -(st * gd) + (ct * cg) * pd, ct * gd + (st * cg) * pd],
+                        [cg * pd, -(st * sg) * pd, (ct * sg) * pd],
+                        [0.0; 3],
+                    ];
+                    let omega = mat_vec(&fr.rot, &fr.omega_body);
+                    let w: [V3; 3] = std::array::from_fn(|k| mat_vec(&fr.rot, &e[k]));
+                    let dw: [V3; 3] = std::array::from_fn(|k| {
+                        let a = cross(&w[k], &omega);
+                        let r = mat_vec(&fr.rot, &de[k]);
+                        [a[0] + r[0], a[1] + r[1], a[2] + r[2]]
+                    });
+                    for sl in slots {
+                        let rho = &s.rho[sl];
+                        let (kr, kv) = (&mut ws.kr[sl], &mut ws.kv[sl]);
+                        for i in 0..3 {
+                            for c in 0..3 {
+                                kr[i][c] = if i == c { 1.0 } else { 0.0 };
+                                kv[i][c] = 0.0;
+                            }
+                        }
+                        for k in 0..3 {
+                            let wr = cross(&w[k], rho);
+                            let a = cross(&dw[k], rho);
+                            let bb = cross(&omega, &wr);
+                            for i in 0..3 {
+                                kr[i][3 + k] = wr[i];
+                                kv[i][3 + k] = a[i] + bb[i];
+                            }
+                        }
+                    }
+                }
+                Geometry::Planar => {
+                    let thd = x[bs + 5];
+                    for sl in slots {
+                        let rho = &s.rho[sl];
+                        ws.kr[sl] = [
+                            [1.0, 0.0, -rho[2], 0.0, 0.0, 0.0],
+                            [0.0; 6],
+                            [0.0, 1.0, rho[0], 0.0, 0.0, 0.0],
+                        ];
+                        ws.kv[sl] = [
+                            [0.0, 0.0, -(thd * rho[0]), 0.0, 0.0, 0.0],
+                            [0.0; 6],
+                            [0.0, 0.0, -(thd * rho[2]), 0.0, 0.0, 0.0],
+                        ];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every pulling cable's force derivative, accumulated into the loads of the bodies at its
+    /// ends (state columns) and, through their body solves, into `∂q̈/∂u`.
+    fn cable_tangents(&self, u: &[f64], ws: &mut Workspace, out: &mut AccJacobian) {
+        let (k, c) = (self.stiffness, self.damping);
+        let (dof, ns, nu) = (self.dof(), self.n_states, self.cable_ends.len());
+        let lanes_load = 2 * self.n_angles();
+        let s = &ws.scratch;
+        for (cable, (&[lo, up], &rest)) in self.cable_ends.iter().zip(u).enumerate() {
+            // The kernel's cable law, operation for operation, so the branch is the plant's.
+            let (el, eu) = (&s.kin[lo], &s.kin[up]);
+            let d = [eu[0] - el[0], eu[1] - el[1], eu[2] - el[2]];
+            let dv = [eu[3] - el[3], eu[4] - el[4], eu[5] - el[5]];
+            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let stretch = len - rest;
+            if stretch <= 0.0 {
+                continue;
+            }
+            let inv_len = 1.0 / len;
+            let rate = (d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) * inv_len;
+            let tension = stretch * k + rate * c;
+            if tension <= 0.0 {
+                continue;
+            }
+            let n = [d[0] * inv_len, d[1] * inv_len, d[2] * inv_len];
+            let tl = tension * inv_len;
+            let a: V3 = std::array::from_fn(|i| n[i] * k + (dv[i] - rate * n[i]) * (c * inv_len));
+            // W = ∂f/∂(q, q̇) of the body at each end, with the sign of δd = δr_up − δr_lo.
+            let mut w = [[[0.0; 12]; 3]; 2];
+            for (e, (&slot, sign)) in [lo, up].iter().zip([-1.0, 1.0]).enumerate() {
+                if ws.owner[slot].is_none() {
+                    continue;
+                }
+                let (kr, kv) = (&ws.kr[slot], &ws.kv[slot]);
+                for col in 0..dof {
+                    let nkr = n[0] * kr[0][col] + n[1] * kr[1][col] + n[2] * kr[2][col];
+                    let nkv = n[0] * kv[0][col] + n[1] * kv[1][col] + n[2] * kv[2][col];
+                    let akr = a[0] * kr[0][col] + a[1] * kr[1][col] + a[2] * kr[2][col];
+                    let alpha = (akr + c * nkv - tl * nkr) * sign;
+                    let beta = (c * nkr) * sign;
+                    for i in 0..3 {
+                        w[e][i][col] = n[i] * alpha + (tl * kr[i][col]) * sign;
+                        w[e][i][dof + col] = n[i] * beta;
+                    }
+                }
+            }
+            let du: V3 = [-(k * n[0]), -(k * n[1]), -(k * n[2])];
+            // The force on the lower slot is +f, on the upper one −f.
+            for (&slot, load_sign) in [lo, up].iter().zip([1.0, -1.0]) {
+                let Some(m) = ws.owner[slot] else { continue };
+                let rho = s.rho[slot];
+                let rows = &mut ws.loads[m * 6 * ns..(m + 1) * 6 * ns];
+                for (e, &other) in [lo, up].iter().enumerate() {
+                    let Some(j) = ws.owner[other] else { continue };
+                    let bs = self.block_start[j];
+                    for col in 0..2 * dof {
+                        let wc = [
+                            w[e][0][col] * load_sign,
+                            w[e][1][col] * load_sign,
+                            w[e][2][col] * load_sign,
+                        ];
+                        let t = cross(&rho, &wc);
+                        for i in 0..3 {
+                            rows[i * ns + bs + col] += wc[i];
+                            rows[(3 + i) * ns + bs + col] += t[i];
+                        }
+                    }
+                }
+                // ∂q̈/∂L0 through this body's solve.
+                let fu = [du[0] * load_sign, du[1] * load_sign, du[2] * load_sign];
+                let tu = cross(&rho, &fu);
+                let g = &ws.body[m];
+                for i in 0..dof {
+                    let gl = &g[i][lanes_load..lanes_load + 6];
+                    let v =
+                        gl[0] * fu[0] + gl[1] * fu[1] + gl[2] * fu[2] + gl[3] * tu[0] + gl[4] * tu[1] + gl[5] * tu[2];
+                    out.b[(m * dof + i) * nu + cable] += v;
+                }
+            }
+        }
+    }
+
+    /// The torque's own-body term: the lever arms turn with the body, `δτ = Σ δρ × f`.
+    fn own_torque_tangents(&self, ws: &mut Workspace) {
+        let (dof, ns, na) = (self.dof(), self.n_states, self.n_angles());
+        let n_pos = dof - na;
+        let s = &ws.scratch;
+        for b in 0..self.n_bodies {
+            let bs = self.block_start[b];
+            let rows = &mut ws.loads[b * 6 * ns..(b + 1) * 6 * ns];
+            for sl in self.body_slots[b]..self.body_slots[b + 1] {
+                let kr = &ws.kr[sl];
+                for k in 0..na {
+                    let col = n_pos + k;
+                    let t = cross(&[kr[0][col], kr[1][col], kr[2][col]], &s.force[sl]);
+                    for i in 0..3 {
+                        rows[(3 + i) * ns + bs + col] += t[i];
+                    }
+                }
+            }
+        }
+    }
+
+    /// `∂q̈/∂x`: each body's solve applied to its load derivatives, plus the solve's own
+    /// dependence on the body's angles and rates.
+    fn assemble_rows(&self, ws: &Workspace, out: &mut AccJacobian) {
+        let (dof, ns, na) = (self.dof(), self.n_states, self.n_angles());
+        let n_pos = dof - na;
+        for b in 0..self.n_bodies {
+            let (c0, c1) = ws.cols[b];
+            let bs = self.block_start[b];
+            let loads = &ws.loads[b * 6 * ns..(b + 1) * 6 * ns];
+            let g = &ws.body[b];
+            for i in 0..dof {
+                let row = &mut out.a[(b * dof + i) * ns..(b * dof + i + 1) * ns];
+                row.fill(0.0);
+                let gl = &g[i][2 * na..2 * na + 6];
+                for (l, &gli) in gl.iter().enumerate() {
+                    let lr = &loads[l * ns..(l + 1) * ns];
+                    for (o, &v) in row[c0..c1].iter_mut().zip(&lr[c0..c1]) {
+                        *o += gli * v;
+                    }
+                }
+                for k in 0..na {
+                    row[bs + n_pos + k] += g[i][k];
+                    row[bs + dof + n_pos + k] += g[i][na + k];
+                }
+            }
+        }
+    }
+
+    /// `K = A S + [0 B]` for a stage tangent `S` (n_states × n_cols, row-major; its last
+    /// n_cables columns are the inputs').
+    fn stage_tangent(&self, jac: &AccJacobian, ws: &Workspace, s: &[f64], k_out: &mut [f64], n_cols: usize) {
+        let (dof, ns, nu) = (self.dof(), self.n_states, self.cable_ends.len());
+        for b in 0..self.n_bodies {
+            let bs = self.block_start[b];
+            // Velocity rows: d q/dt = q̇.
+            k_out[bs * n_cols..(bs + dof) * n_cols].copy_from_slice(&s[(bs + dof) * n_cols..(bs + 2 * dof) * n_cols]);
+            let (c0, c1) = ws.cols[b];
+            for i in 0..dof {
+                let r = b * dof + i;
+                let arow = &jac.a[r * ns + c0..r * ns + c1];
+                let out = &mut k_out[(bs + dof + i) * n_cols..(bs + dof + i + 1) * n_cols];
+                out.fill(0.0);
+                for (col, &a) in arow.iter().enumerate() {
+                    let srow = &s[(c0 + col) * n_cols..(c0 + col + 1) * n_cols];
+                    for (o, &v) in out.iter_mut().zip(srow) {
+                        *o += a * v;
+                    }
+                }
+                for (o, &v) in out[ns..ns + nu].iter_mut().zip(&jac.b[r * nu..(r + 1) * nu]) {
+                    *o += v;
+                }
+            }
+        }
+    }
+
+    /// `[A B]` of ẋ, n_states × (n_states + n_cables) row-major: the stage tangent of the
+    /// identity.
+    fn full_rows(&self, jac: &AccJacobian, out: &mut [f64]) {
+        let (dof, ns, nu) = (self.dof(), self.n_states, self.cable_ends.len());
+        let n_cols = ns + nu;
+        out.fill(0.0);
+        for b in 0..self.n_bodies {
+            let bs = self.block_start[b];
+            for i in 0..dof {
+                out[(bs + i) * n_cols + bs + dof + i] = 1.0;
+                let r = b * dof + i;
+                let row = &mut out[(bs + dof + i) * n_cols..(bs + dof + i + 1) * n_cols];
+                row[..ns].copy_from_slice(&jac.a[r * ns..(r + 1) * ns]);
+                row[ns..].copy_from_slice(&jac.b[r * nu..(r + 1) * nu]);
+            }
+        }
+    }
+
+    fn linearization(&self, value: Vec<f64>, m: &[f64]) -> Linearization {
+        let (ns, nu) = (self.n_states, self.cable_ends.len());
+        let n_cols = ns + nu;
+        Linearization {
+            value,
+            a: DMatrix::from_fn(ns, ns, |i, j| m[i * n_cols + j]),
+            b: DMatrix::from_fn(ns, nu, |i, j| m[i * n_cols + ns + j]),
+        }
+    }
+
+    /// Jacobians of ẋ = f(x, u); the value is the kernel's ẋ bit for bit.
+    pub(crate) fn continuous_jacobian(&self, x: &[f64], u: &[f64]) -> Linearization {
+        self.check_lengths(x, u);
+        let (ns, nu) = (self.n_states, self.cable_ends.len());
+        let mut ws = self.workspace();
+        let mut jac = self.acc_jacobian();
+        let mut value = vec![0.0; ns];
+        self.stage_jacobian(&x[..ns], &u[..nu], &mut value, &mut ws, &mut jac);
+        let mut m = vec![0.0; ns * (ns + nu)];
+        self.full_rows(&jac, &mut m);
+        self.linearization(value, &m)
+    }
+
+    /// Jacobians of `n_steps` internal steps with `u` held; the value is the kernel's
+    /// [`PhysicalKernel::integrate`] bit for bit (the same stage arithmetic).
+    pub(crate) fn discrete_jacobian(&self, x: &[f64], u: &[f64], n_steps: usize) -> Linearization {
+        self.check_lengths(x, u);
+        let (ns, nu) = (self.n_states, self.cable_ends.len());
+        let u = &u[..nu];
+        let n_cols = ns + nu;
+        let h = self.step;
+        let (half_h, sixth_h) = (0.5 * h, h / 6.0);
+        let mut ws = self.workspace();
+        let mut jac = self.acc_jacobian();
+        let mut xv = x[..ns].to_vec();
+        // The tangent ∂x/∂(x0, u): the identity and no input dependence at the start.
+        let mut t = vec![0.0; ns * n_cols];
+        for i in 0..ns {
+            t[i * n_cols + i] = 1.0;
+        }
+        let mut k = vec![0.0; ns * n_cols];
+        let mut kv = [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
+        let mut stage = vec![0.0; ns];
+        if !self.rk4 {
+            for step in 0..n_steps {
+                self.stage_jacobian(&xv, u, &mut kv[0], &mut ws, &mut jac);
+                self.first_or_stage_tangent(step == 0, &jac, &ws, &t, &mut k);
+                for (ti, &ki) in t.iter_mut().zip(&k) {
+                    *ti += ki * h;
+                }
+                for (xi, &d) in xv.iter_mut().zip(&kv[0]) {
+                    *xi += d * h;
+                }
+            }
+            return self.linearization(xv, &t);
+        }
+        let mut s = vec![0.0; ns * n_cols];
+        let mut sum = vec![0.0; ns * n_cols];
+        let advance = |stage: &mut [f64], x: &[f64], k: &[f64], dt: f64| {
+            for ((si, &xi), &ki) in stage.iter_mut().zip(x).zip(k) {
+                *si = xi + ki * dt;
+            }
+        };
+        for step in 0..n_steps {
+            let [k1, k2, k3, k4] = &mut kv;
+            self.stage_jacobian(&xv, u, k1, &mut ws, &mut jac);
+            self.first_or_stage_tangent(step == 0, &jac, &ws, &t, &mut k);
+            sum.copy_from_slice(&k);
+            advance(&mut s, &t, &k, half_h);
+            advance(&mut stage, &xv, k1, half_h);
+
+            self.stage_jacobian(&stage, u, k2, &mut ws, &mut jac);
+            self.stage_tangent(&jac, &ws, &s, &mut k, n_cols);
+            for (si, &ki) in sum.iter_mut().zip(&k) {
+                *si += ki * 2.0;
+            }
+            advance(&mut s, &t, &k, half_h);
+            advance(&mut stage, &xv, k2, half_h);
+
+            self.stage_jacobian(&stage, u, k3, &mut ws, &mut jac);
+            self.stage_tangent(&jac, &ws, &s, &mut k, n_cols);
+            for (si, &ki) in sum.iter_mut().zip(&k) {
+                *si += ki * 2.0;
+            }
+            advance(&mut s, &t, &k, h);
+            advance(&mut stage, &xv, k3, h);
+
+            self.stage_jacobian(&stage, u, k4, &mut ws, &mut jac);
+            self.stage_tangent(&jac, &ws, &s, &mut k, n_cols);
+            for ((ti, si), &ki) in t.iter_mut().zip(&sum).zip(&k) {
+                *ti += (si + ki) * sixth_h;
+            }
+            for ((((xi, &a), &b), &c), &d) in xv
+                .iter_mut()
+                .zip(k1.iter())
+                .zip(k2.iter())
+                .zip(k3.iter())
+                .zip(k4.iter())
+            {
+                *xi += (a + (b + c) * 2.0 + d) * sixth_h;
+            }
+        }
+        self.linearization(xv, &t)
+    }
+
+    /// The first stage of the first step has the identity as its tangent: `[A B]` directly.
+    fn first_or_stage_tangent(&self, first: bool, jac: &AccJacobian, ws: &Workspace, t: &[f64], k: &mut [f64]) {
+        if first {
+            self.full_rows(jac, k);
+        } else {
+            self.stage_tangent(jac, ws, t, k, self.n_states + self.cable_ends.len());
+        }
+    }
+}
+
+fn cross_s<S: Real>(a: &[S; 3], b: &[S; 3]) -> [S; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn const_mat_vec<S: Real>(m: &M3, v: &[S; 3]) -> [S; 3] {
+    std::array::from_fn(|i| v[0] * m[i][0] + v[1] * m[i][1] + v[2] * m[i][2])
+}
+
+fn consts<S: Real>(v: &V3) -> [S; 3] {
+    v.map(S::cst)
+}
+
+/// The kernel's spatial Newton–Euler solve as a function of the body's angles, angle rates and
+/// loads (force and torque about the origin, world frame): `[p̈, T̈, G̈, P̈]`.
+fn spatial_accelerations<S: Real>(ang: [S; 3], rates: [S; 3], f: [S; 3], tau: [S; 3], mt: &MassTerms) -> [S; 6] {
+    let (st, ct) = (ang[0].sin(), ang[0].cos());
+    let (sg, cg) = (ang[1].sin(), ang[1].cos());
+    let (sp, cp) = (ang[2].sin(), ang[2].cos());
+    let zero = S::zero();
+    let a0 = [cg, -(sg * st), sg * ct];
+    let a1 = [zero, ct, st];
+    let a2 = [-sg, -(cg * st), cg * ct];
+    let rot: [[S; 3]; 3] = [
+        std::array::from_fn(|j| cp * a0[j] + sp * a1[j]),
+        std::array::from_fn(|j| cp * a1[j] - sp * a0[j]),
+        a2,
+    ];
+    let rot_vec =
+        |v: &[S; 3]| -> [S; 3] { std::array::from_fn(|i| rot[i][0] * v[0] + rot[i][1] * v[1] + rot[i][2] * v[2]) };
+    let rot_t_vec =
+        |v: &[S; 3]| -> [S; 3] { std::array::from_fn(|i| rot[0][i] * v[0] + rot[1][i] * v[1] + rot[2][i] * v[2]) };
+    let [td, gd, pd] = rates;
+    let w = [sg * pd - td, ct * gd + (st * cg) * pd, st * gd - (ct * cg) * pd];
+    let inv_m = mt.inv_total_mass;
+    let tau_body = rot_t_vec(&tau);
+    let gyro = cross_s(&w, &const_mat_vec(&mt.inertia, &w));
+    let (alpha, pdd) = if mt.decoupled {
+        let r = [tau_body[0] - gyro[0], tau_body[1] - gyro[1], tau_body[2] - gyro[2]];
+        (
+            const_mat_vec(&mt.inv_inertia_com, &r),
+            [f[0] * inv_m, f[1] * inv_m, f[2] * inv_m - mt.gravity],
+        )
+    } else {
+        let sm = consts::<S>(&mt.first_moment);
+        let centripetal = cross_s(&w, &cross_s(&w, &sm));
+        let fb = rot_t_vec(&f);
+        let linear = [fb[0] - centripetal[0], fb[1] - centripetal[1], fb[2] - centripetal[2]];
+        let coupling = cross_s(&sm, &linear);
+        let rhs: [S; 3] = std::array::from_fn(|i| tau_body[i] - gyro[i] - coupling[i] * inv_m);
+        let alpha = const_mat_vec(&mt.inv_inertia_com, &rhs);
+        let axs = cross_s(&alpha, &sm);
+        let a_body: [S; 3] = std::array::from_fn(|i| (linear[i] - axs[i]) * inv_m);
+        let a = rot_vec(&a_body);
+        (alpha, [a[0], a[1], a[2] - mt.gravity])
+    };
+    let edot = [
+        (gd * cg) * pd,
+        -(st * td) * gd + (ct * cg) * (td * pd) - (st * sg) * (gd * pd),
+        (ct * td) * gd + (st * cg) * (td * pd) + (ct * sg) * (gd * pd),
+    ];
+    let y = [alpha[0] - edot[0], alpha[1] - edot[1], alpha[2] - edot[2]];
+    let p_acc = (st * y[1] - ct * y[2]) / cg;
+    let g_acc = ct * y[1] + st * y[2];
+    let t_acc = sg * p_acc - y[0];
+    [pdd[0], pdd[1], pdd[2], t_acc, g_acc, p_acc]
+}
+
+/// The kernel's planar solve as a function of θ, θ̇ and the loads: `[ẍ, z̈, θ̈]`.
+fn planar_accelerations<S: Real>(th: S, thd: S, f: [S; 3], tau: [S; 3], mt: &MassTerms) -> [S; 3] {
+    let inv_m = mt.inv_total_mass;
+    let tau = -tau[1];
+    let (fx, fz) = (f[0], f[2]);
+    let (th_acc, ax, az) = if mt.decoupled {
+        (tau * mt.inv_planar_inertia_com, fx * inv_m, fz * inv_m)
+    } else {
+        let (sn, cs) = (th.sin(), th.cos());
+        let sm = &mt.first_moment;
+        let (swx, swz) = (cs * sm[0] - sn * sm[2], sn * sm[0] + cs * sm[2]);
+        let th_acc = (tau - (swx * fz - swz * fx) * inv_m) * mt.inv_planar_inertia_com;
+        let thd2 = thd * thd;
+        (
+            th_acc,
+            (fx + thd2 * swx + th_acc * swz) * inv_m,
+            (fz + thd2 * swz - th_acc * swx) * inv_m,
+        )
+    };
+    [ax, az - mt.gravity, th_acc]
+}
