@@ -59,7 +59,11 @@ fn jacobians(c: &mut Criterion) {
         let model = SpineModel::new(params).unwrap();
         let u = equilibrium(&model);
         let x = model.rest_state();
+        // The kernel's tangent-linear Jacobians, and the dual numbers they replaced (same run).
         g.bench_function(label, |b| b.iter(|| model.discrete_jacobian(black_box(&x), &u, n)));
+        g.bench_function(format!("{label}_dual"), |b| {
+            b.iter(|| model.discrete_jacobian_dual(black_box(&x), &u, n))
+        });
     }
     g.finish();
 }
