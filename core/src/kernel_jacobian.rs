@@ -34,31 +34,63 @@ use crate::scalar::{Dual, Real};
 const SPATIAL_LANES: usize = 12;
 /// Dual lanes of the planar body solve: θ, θ̇, force, torque.
 const PLANAR_LANES: usize = 8;
+/// Rows of the tangent matrices are padded to a multiple of this many columns (the widest
+/// chunk of the product loops).
+const PAD: usize = 8;
 
-/// Per-body and per-slot quantities of one stage's Jacobian.
+/// Per-body and per-slot quantities of one stage's Jacobian, and the accelerations' Jacobian.
 struct Workspace {
     /// Owning moving body (0-based) of every slot; None for the fixed vertebra's slots.
     owner: Vec<Option<usize>>,
-    /// State columns `[start, end)` that body b's acceleration rows can be non-zero in.
+    /// State columns `[start, end)` that body b's acceleration rows can be non-zero in: the
+    /// blocks of the bodies its cables reach.
     cols: Vec<(usize, usize)>,
+    /// Row stride of the tangent matrices: n_states + n_cables rounded up to [`PAD`].
+    ld: usize,
+    /// Whether the product loops run in their AVX build.
+    avx: bool,
     /// `∂r/∂q` of every slot, 3 × dof (also `∂v/∂q̇`).
     kr: Vec<[[f64; 6]; 3]>,
     /// `∂v/∂q` of every slot, 3 × dof.
     kv: Vec<[[f64; 6]; 3]>,
     /// Per body: its accelerations' derivatives along (angles, angle rates, force, torque).
     body: Vec<[[f64; SPATIAL_LANES]; 6]>,
-    /// Per body: the derivative of its loads (force, torque) along the state, 6 × n_states.
+    /// Slot s's force derivative along its body's columns (3-vectors, column after column),
+    /// from `slot_off[s]`.
+    slot_force: Vec<f64>,
+    slot_off: Vec<usize>,
+    /// Body b's load (force, torque) derivative along its columns (6-vectors), from
+    /// `load_off[b]`.
     loads: Vec<f64>,
+    load_off: Vec<usize>,
+    /// Body b's `∂q̈/∂x` along its columns (dof-vectors), from `acc_off[b]`.
+    acc: Vec<f64>,
+    acc_off: Vec<usize>,
+    /// `∂q̈/∂u` in padded rows ((n_bodies · dof) × ld), at the input columns.
+    acc_input: Vec<f64>,
     scratch: Scratch,
 }
 
-/// The Jacobian of the moving bodies' accelerations at one state: rows are body-major
-/// (dof rows per body, in the order of the state's acceleration entries).
-struct AccJacobian {
-    /// rows × n_states, row-major.
-    a: Vec<f64>,
-    /// rows × n_cables, row-major.
-    b: Vec<f64>,
+/// What a stage does with its tangent `K = A S + [0 B]`, row chunk by row chunk (RK4 in the
+/// kernel's stage order; `t` is the step's starting tangent).
+enum StageOut<'a> {
+    /// First stage, `S = t`: `sum = K`, `next = t + c K`.
+    Start {
+        sum: &'a mut [f64],
+        next: &'a mut [f64],
+        c: f64,
+    },
+    /// Second and third: `sum += 2 K`, `next = t + c K`.
+    Middle {
+        t: &'a [f64],
+        sum: &'a mut [f64],
+        next: &'a mut [f64],
+        c: f64,
+    },
+    /// Fourth: `t += c (sum + K)`.
+    Finish { t: &'a mut [f64], sum: &'a [f64], c: f64 },
+    /// Forward Euler, `S = t`: `next = t + c K`.
+    Euler { next: &'a mut [f64], c: f64 },
 }
 
 impl PhysicalKernel {
@@ -76,7 +108,7 @@ impl PhysicalKernel {
         }
     }
 
-    fn workspace(&self) -> Workspace {
+    fn workspace(&self, avx: bool) -> Workspace {
         let n_slots = self.slot_node.len();
         let mut owner = vec![None; n_slots];
         for b in 0..self.n_bodies {
@@ -93,7 +125,7 @@ impl PhysicalKernel {
                 }
             }
         }
-        let cols = reach
+        let cols: Vec<(usize, usize)> = reach
             .iter()
             .map(|&(lo, hi)| {
                 let starts = (lo..=hi).map(|j| self.block_start[j]);
@@ -101,40 +133,54 @@ impl PhysicalKernel {
                 (first, starts.max().expect("a body") + 2 * dof)
             })
             .collect();
+        let width = |b: usize| cols[b].1 - cols[b].0;
+        let offsets = |per: &dyn Fn(usize) -> usize, n: usize| -> (Vec<usize>, usize) {
+            let mut total = 0;
+            let off = (0..n)
+                .map(|i| {
+                    let o = total;
+                    total += per(i);
+                    o
+                })
+                .collect();
+            (off, total)
+        };
+        let (slot_off, n_slot_force) = offsets(&|s| owner[s].map_or(0, |m| 3 * width(m)), n_slots);
+        let (load_off, n_loads) = offsets(&|b| 6 * width(b), self.n_bodies);
+        let (acc_off, n_acc) = offsets(&|b| dof * width(b), self.n_bodies);
+        let ld = (self.n_states + self.cable_ends.len()).div_ceil(PAD) * PAD;
         Workspace {
             owner,
             cols,
+            ld,
+            avx,
             kr: vec![[[0.0; 6]; 3]; n_slots],
             kv: vec![[[0.0; 6]; 3]; n_slots],
             body: vec![[[0.0; SPATIAL_LANES]; 6]; self.n_bodies],
-            loads: vec![0.0; self.n_bodies * 6 * self.n_states],
+            slot_force: vec![0.0; n_slot_force],
+            slot_off,
+            loads: vec![0.0; n_loads],
+            load_off,
+            acc: vec![0.0; n_acc],
+            acc_off,
+            acc_input: vec![0.0; self.n_bodies * dof * ld],
             scratch: Scratch::new(self),
         }
     }
 
-    fn acc_jacobian(&self) -> AccJacobian {
-        let rows = self.n_bodies * self.dof();
-        AccJacobian {
-            a: vec![0.0; rows * self.n_states],
-            b: vec![0.0; rows * self.cable_ends.len()],
-        }
-    }
-
     /// ẋ at (x, u) by the kernel (the plant's bits) and the accelerations' Jacobian there.
-    fn stage_jacobian(&self, x: &[f64], u: &[f64], xdot: &mut [f64], ws: &mut Workspace, out: &mut AccJacobian) {
+    fn stage_jacobian(&self, x: &[f64], u: &[f64], xdot: &mut [f64], ws: &mut Workspace) {
         self.eval(x, u, xdot, &mut ws.scratch);
         self.body_solves(x, ws);
         self.slot_kinematics(x, ws);
-        let ns = self.n_states;
-        for (b, &(c0, c1)) in ws.cols.iter().enumerate() {
-            for row in ws.loads[b * 6 * ns..(b + 1) * 6 * ns].chunks_exact_mut(ns) {
-                row[c0..c1].fill(0.0);
-            }
+        ws.slot_force.fill(0.0);
+        let (ns, nu, ld) = (self.n_states, self.cable_ends.len(), ws.ld);
+        for row in ws.acc_input.chunks_exact_mut(ld) {
+            row[ns..ns + nu].fill(0.0);
         }
-        out.b.fill(0.0);
-        self.cable_tangents(u, ws, out);
-        self.own_torque_tangents(ws);
-        self.assemble_rows(ws, out);
+        self.cable_tangents(u, ws);
+        self.slot_loads(ws);
+        self.assemble(ws);
     }
 
     /// Each body's accelerations differentiated along its angles, angle rates and loads, by
@@ -235,11 +281,11 @@ impl PhysicalKernel {
         }
     }
 
-    /// Every pulling cable's force derivative, accumulated into the loads of the bodies at its
-    /// ends (state columns) and, through their body solves, into `∂q̈/∂u`.
-    fn cable_tangents(&self, u: &[f64], ws: &mut Workspace, out: &mut AccJacobian) {
+    /// Every pulling cable's force derivative, accumulated on the slots at its ends (state
+    /// columns of the bodies at both ends) and, through the end bodies' solves, into `∂q̈/∂u`.
+    fn cable_tangents(&self, u: &[f64], ws: &mut Workspace) {
         let (k, c) = (self.stiffness, self.damping);
-        let (dof, ns, nu) = (self.dof(), self.n_states, self.cable_ends.len());
+        let (dof, ns, ld) = (self.dof(), self.n_states, ws.ld);
         let lanes_load = 2 * self.n_angles();
         let s = &ws.scratch;
         for (cable, (&[lo, up], &rest)) in self.cable_ends.iter().zip(u).enumerate() {
@@ -261,8 +307,9 @@ impl PhysicalKernel {
             let n = [d[0] * inv_len, d[1] * inv_len, d[2] * inv_len];
             let tl = tension * inv_len;
             let a: V3 = std::array::from_fn(|i| n[i] * k + (dv[i] - rate * n[i]) * (c * inv_len));
-            // W = ∂f/∂(q, q̇) of the body at each end, with the sign of δd = δr_up − δr_lo.
-            let mut w = [[[0.0; 12]; 3]; 2];
+            // W = ∂f/∂(q, q̇) of the body at each end (3-vectors, column after column), with
+            // the sign of δd = δr_up − δr_lo.
+            let mut w = [[0.0; 36]; 2];
             for (e, (&slot, sign)) in [lo, up].iter().zip([-1.0, 1.0]).enumerate() {
                 if ws.owner[slot].is_none() {
                     continue;
@@ -275,8 +322,8 @@ impl PhysicalKernel {
                     let alpha = (akr + c * nkv - tl * nkr) * sign;
                     let beta = (c * nkr) * sign;
                     for i in 0..3 {
-                        w[e][i][col] = n[i] * alpha + (tl * kr[i][col]) * sign;
-                        w[e][i][dof + col] = n[i] * beta;
+                        w[e][3 * col + i] = n[i] * alpha + (tl * kr[i][col]) * sign;
+                        w[e][3 * (dof + col) + i] = n[i] * beta;
                     }
                 }
             }
@@ -284,53 +331,58 @@ impl PhysicalKernel {
             // The force on the lower slot is +f, on the upper one −f.
             for (&slot, load_sign) in [lo, up].iter().zip([1.0, -1.0]) {
                 let Some(m) = ws.owner[slot] else { continue };
-                let rho = s.rho[slot];
-                let rows = &mut ws.loads[m * 6 * ns..(m + 1) * 6 * ns];
+                let c0 = ws.cols[m].0;
                 for (e, &other) in [lo, up].iter().enumerate() {
                     let Some(j) = ws.owner[other] else { continue };
-                    let bs = self.block_start[j];
-                    for col in 0..2 * dof {
-                        let wc = [
-                            w[e][0][col] * load_sign,
-                            w[e][1][col] * load_sign,
-                            w[e][2][col] * load_sign,
-                        ];
-                        let t = cross(&rho, &wc);
-                        for i in 0..3 {
-                            rows[i * ns + bs + col] += wc[i];
-                            rows[(3 + i) * ns + bs + col] += t[i];
-                        }
+                    let start = ws.slot_off[slot] + 3 * (self.block_start[j] - c0);
+                    let dst = &mut ws.slot_force[start..start + 6 * dof];
+                    for (o, &v) in dst.iter_mut().zip(&w[e][..6 * dof]) {
+                        *o += v * load_sign;
                     }
                 }
                 // ∂q̈/∂L0 through this body's solve.
                 let fu = [du[0] * load_sign, du[1] * load_sign, du[2] * load_sign];
-                let tu = cross(&rho, &fu);
+                let tu = cross(&s.rho[slot], &fu);
                 let g = &ws.body[m];
                 for i in 0..dof {
                     let gl = &g[i][lanes_load..lanes_load + 6];
                     let v =
                         gl[0] * fu[0] + gl[1] * fu[1] + gl[2] * fu[2] + gl[3] * tu[0] + gl[4] * tu[1] + gl[5] * tu[2];
-                    out.b[(m * dof + i) * nu + cable] += v;
+                    ws.acc_input[(m * dof + i) * ld + ns + cable] += v;
                 }
             }
         }
     }
 
-    /// The torque's own-body term: the lever arms turn with the body, `δτ = Σ δρ × f`.
-    fn own_torque_tangents(&self, ws: &mut Workspace) {
-        let (dof, ns, na) = (self.dof(), self.n_states, self.n_angles());
+    /// Each body's load derivatives from its slots' force derivatives (`δτ = Σ ρ × δf`), plus
+    /// the torque's own-body term: the lever arms turn with the body, `δτ = Σ δρ × f`.
+    fn slot_loads(&self, ws: &mut Workspace) {
+        let (dof, na) = (self.dof(), self.n_angles());
         let n_pos = dof - na;
         let s = &ws.scratch;
         for b in 0..self.n_bodies {
-            let bs = self.block_start[b];
-            let rows = &mut ws.loads[b * 6 * ns..(b + 1) * 6 * ns];
+            let (c0, c1) = ws.cols[b];
+            let w = c1 - c0;
+            let own = self.block_start[b] - c0;
+            let loads = &mut ws.loads[ws.load_off[b]..ws.load_off[b] + 6 * w];
+            loads.fill(0.0);
             for sl in self.body_slots[b]..self.body_slots[b + 1] {
+                let rho = &s.rho[sl];
+                let df = &ws.slot_force[ws.slot_off[sl]..ws.slot_off[sl] + 3 * w];
+                for (l, f) in loads.chunks_exact_mut(6).zip(df.chunks_exact(3)) {
+                    let f = [f[0], f[1], f[2]];
+                    let t = cross(rho, &f);
+                    for i in 0..3 {
+                        l[i] += f[i];
+                        l[3 + i] += t[i];
+                    }
+                }
                 let kr = &ws.kr[sl];
                 for k in 0..na {
                     let col = n_pos + k;
                     let t = cross(&[kr[0][col], kr[1][col], kr[2][col]], &s.force[sl]);
                     for i in 0..3 {
-                        rows[(3 + i) * ns + bs + col] += t[i];
+                        loads[6 * (own + col) + 3 + i] += t[i];
                     }
                 }
             }
@@ -339,84 +391,129 @@ impl PhysicalKernel {
 
     /// `∂q̈/∂x`: each body's solve applied to its load derivatives, plus the solve's own
     /// dependence on the body's angles and rates.
-    fn assemble_rows(&self, ws: &Workspace, out: &mut AccJacobian) {
-        let (dof, ns, na) = (self.dof(), self.n_states, self.n_angles());
+    fn assemble(&self, ws: &mut Workspace) {
+        let (dof, na) = (self.dof(), self.n_angles());
         let n_pos = dof - na;
         for b in 0..self.n_bodies {
             let (c0, c1) = ws.cols[b];
-            let bs = self.block_start[b];
-            let loads = &ws.loads[b * 6 * ns..(b + 1) * 6 * ns];
+            let w = c1 - c0;
+            let own = self.block_start[b] - c0;
+            let loads = &ws.loads[ws.load_off[b]..ws.load_off[b] + 6 * w];
+            let acc = &mut ws.acc[ws.acc_off[b]..ws.acc_off[b] + dof * w];
             let g = &ws.body[b];
-            for i in 0..dof {
-                let row = &mut out.a[(b * dof + i) * ns..(b * dof + i + 1) * ns];
-                row.fill(0.0);
-                let gl = &g[i][2 * na..2 * na + 6];
-                for (l, &gli) in gl.iter().enumerate() {
-                    let lr = &loads[l * ns..(l + 1) * ns];
-                    for (o, &v) in row[c0..c1].iter_mut().zip(&lr[c0..c1]) {
-                        *o += gli * v;
-                    }
+            for (out, l) in acc.chunks_exact_mut(dof).zip(loads.chunks_exact(6)) {
+                for i in 0..dof {
+                    let gl = &g[i][2 * na..2 * na + 6];
+                    out[i] = gl[0] * l[0] + gl[1] * l[1] + gl[2] * l[2] + gl[3] * l[3] + gl[4] * l[4] + gl[5] * l[5];
                 }
+            }
+            for i in 0..dof {
                 for k in 0..na {
-                    row[bs + n_pos + k] += g[i][k];
-                    row[bs + dof + n_pos + k] += g[i][na + k];
+                    acc[dof * (own + n_pos + k) + i] += g[i][k];
+                    acc[dof * (own + dof + n_pos + k) + i] += g[i][na + k];
                 }
             }
         }
     }
 
-    /// `K = A S + [0 B]` for a stage tangent `S` (n_states × n_cols, row-major; its last
-    /// n_cables columns are the inputs').
-    fn stage_tangent(&self, jac: &AccJacobian, ws: &Workspace, s: &[f64], k_out: &mut [f64], n_cols: usize) {
-        let (dof, ns, nu) = (self.dof(), self.n_states, self.cable_ends.len());
+    /// `K = A S + [0 B]` of a stage tangent `S` (n_states × ld, row-major), chunk of `C`
+    /// columns by chunk, each chunk applied to `out` at once (K is never stored). `R` is the
+    /// dof. Each entry is one sum in a fixed order (over the state columns, then the input
+    /// term), so the chunk width changes no bit.
+    #[inline(always)]
+    fn stage_update<const C: usize, const R: usize>(&self, ws: &Workspace, s: &[f64], mut out: StageOut) {
+        let ld = ws.ld;
         for b in 0..self.n_bodies {
             let bs = self.block_start[b];
-            // Velocity rows: d q/dt = q̇.
-            k_out[bs * n_cols..(bs + dof) * n_cols].copy_from_slice(&s[(bs + dof) * n_cols..(bs + 2 * dof) * n_cols]);
-            let (c0, c1) = ws.cols[b];
-            for i in 0..dof {
-                let r = b * dof + i;
-                let arow = &jac.a[r * ns + c0..r * ns + c1];
-                let out = &mut k_out[(bs + dof + i) * n_cols..(bs + dof + i + 1) * n_cols];
-                out.fill(0.0);
-                for (col, &a) in arow.iter().enumerate() {
-                    let srow = &s[(c0 + col) * n_cols..(c0 + col + 1) * n_cols];
-                    for (o, &v) in out.iter_mut().zip(srow) {
-                        *o += a * v;
-                    }
+            // Velocity rows: dq/dt = q̇.
+            for i in 0..R {
+                let (src, dst) = ((bs + R + i) * ld, (bs + i) * ld);
+                for j in (0..ld).step_by(C) {
+                    let k: &[f64; C] = s[src + j..src + j + C].try_into().expect("a chunk");
+                    apply(&mut out, s, dst + j, k);
                 }
-                for (o, &v) in out[ns..ns + nu].iter_mut().zip(&jac.b[r * nu..(r + 1) * nu]) {
-                    *o += v;
+            }
+            let (c0, c1) = ws.cols[b];
+            let a = &ws.acc[ws.acc_off[b]..ws.acc_off[b] + R * (c1 - c0)];
+            // Three rows at a time: 2 × 3 accumulators of a chunk stay in registers.
+            for g in (0..R).step_by(3) {
+                for j in (0..ld).step_by(C) {
+                    let mut acc = [[0.0; C]; 3];
+                    for (k, ak) in a.chunks_exact(R).enumerate() {
+                        let ak: &[f64; 3] = ak[g..g + 3].try_into().expect("three rows");
+                        let at = (c0 + k) * ld + j;
+                        let srow: &[f64; C] = s[at..at + C].try_into().expect("a chunk");
+                        for i in 0..3 {
+                            for q in 0..C {
+                                acc[i][q] += ak[i] * srow[q];
+                            }
+                        }
+                    }
+                    for (i, row) in acc.iter_mut().enumerate() {
+                        let at = (b * R + g + i) * ld + j;
+                        let input: &[f64; C] = ws.acc_input[at..at + C].try_into().expect("a chunk");
+                        for q in 0..C {
+                            row[q] += input[q];
+                        }
+                        apply(&mut out, s, (bs + R + g + i) * ld + j, row);
+                    }
                 }
             }
         }
     }
 
-    /// `[A B]` of ẋ, n_states × (n_states + n_cables) row-major: the stage tangent of the
-    /// identity.
-    fn full_rows(&self, jac: &AccJacobian, out: &mut [f64]) {
-        let (dof, ns, nu) = (self.dof(), self.n_states, self.cable_ends.len());
-        let n_cols = ns + nu;
+    /// One stage's tangent product and update, in the AVX build where the CPU has it.
+    fn update(&self, ws: &Workspace, s: &[f64], out: StageOut) {
+        #[cfg(target_arch = "x86_64")]
+        if ws.avx {
+            // SAFETY: `ws.avx` is set only where the CPU reports AVX, the one requirement of
+            // `update_avx`.
+            unsafe { self.update_avx(ws, s, out) };
+            return;
+        }
+        match self.geometry {
+            Geometry::Spatial => self.stage_update::<4, 6>(ws, s, out),
+            Geometry::Planar => self.stage_update::<4, 3>(ws, s, out),
+        }
+    }
+
+    /// [`Self::update`] compiled for AVX: 8-column chunks in 4-wide registers. No FMA, so the
+    /// same operations as the baseline build and the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn update_avx(&self, ws: &Workspace, s: &[f64], out: StageOut) {
+        match self.geometry {
+            Geometry::Spatial => self.stage_update::<8, 6>(ws, s, out),
+            Geometry::Planar => self.stage_update::<8, 3>(ws, s, out),
+        }
+    }
+
+    /// `[A B]` of ẋ (n_states × ld): the stage tangent of the identity.
+    fn full_rows(&self, ws: &Workspace, out: &mut [f64]) {
+        let (dof, ns, nu, ld) = (self.dof(), self.n_states, self.cable_ends.len(), ws.ld);
         out.fill(0.0);
         for b in 0..self.n_bodies {
             let bs = self.block_start[b];
+            let (c0, c1) = ws.cols[b];
+            let acc = &ws.acc[ws.acc_off[b]..ws.acc_off[b] + dof * (c1 - c0)];
             for i in 0..dof {
-                out[(bs + i) * n_cols + bs + dof + i] = 1.0;
-                let r = b * dof + i;
-                let row = &mut out[(bs + dof + i) * n_cols..(bs + dof + i + 1) * n_cols];
-                row[..ns].copy_from_slice(&jac.a[r * ns..(r + 1) * ns]);
-                row[ns..].copy_from_slice(&jac.b[r * nu..(r + 1) * nu]);
+                out[(bs + i) * ld + bs + dof + i] = 1.0;
+                let row = &mut out[(bs + dof + i) * ld..(bs + dof + i + 1) * ld];
+                for (o, col) in row[c0..c1].iter_mut().zip(acc.chunks_exact(dof)) {
+                    *o = col[i];
+                }
+                let at = (b * dof + i) * ld + ns;
+                row[ns..ns + nu].copy_from_slice(&ws.acc_input[at..at + nu]);
             }
         }
     }
 
-    fn linearization(&self, value: Vec<f64>, m: &[f64]) -> Linearization {
+    fn linearization(&self, value: Vec<f64>, m: &[f64], ld: usize) -> Linearization {
         let (ns, nu) = (self.n_states, self.cable_ends.len());
-        let n_cols = ns + nu;
         Linearization {
             value,
-            a: DMatrix::from_fn(ns, ns, |i, j| m[i * n_cols + j]),
-            b: DMatrix::from_fn(ns, nu, |i, j| m[i * n_cols + ns + j]),
+            a: DMatrix::from_fn(ns, ns, |i, j| m[i * ld + j]),
+            b: DMatrix::from_fn(ns, nu, |i, j| m[i * ld + ns + j]),
         }
     }
 
@@ -424,50 +521,63 @@ impl PhysicalKernel {
     pub(crate) fn continuous_jacobian(&self, x: &[f64], u: &[f64]) -> Linearization {
         self.check_lengths(x, u);
         let (ns, nu) = (self.n_states, self.cable_ends.len());
-        let mut ws = self.workspace();
-        let mut jac = self.acc_jacobian();
+        let mut ws = self.workspace(false);
         let mut value = vec![0.0; ns];
-        self.stage_jacobian(&x[..ns], &u[..nu], &mut value, &mut ws, &mut jac);
-        let mut m = vec![0.0; ns * (ns + nu)];
-        self.full_rows(&jac, &mut m);
-        self.linearization(value, &m)
+        self.stage_jacobian(&x[..ns], &u[..nu], &mut value, &mut ws);
+        let mut m = vec![0.0; ns * ws.ld];
+        self.full_rows(&ws, &mut m);
+        self.linearization(value, &m, ws.ld)
     }
 
     /// Jacobians of `n_steps` internal steps with `u` held; the value is the kernel's
     /// [`PhysicalKernel::integrate`] bit for bit (the same stage arithmetic).
     pub(crate) fn discrete_jacobian(&self, x: &[f64], u: &[f64], n_steps: usize) -> Linearization {
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
+        self.discrete_jacobian_in(x, u, n_steps, avx)
+    }
+
+    fn discrete_jacobian_in(&self, x: &[f64], u: &[f64], n_steps: usize, avx: bool) -> Linearization {
         self.check_lengths(x, u);
         let (ns, nu) = (self.n_states, self.cable_ends.len());
         let u = &u[..nu];
-        let n_cols = ns + nu;
         let h = self.step;
         let (half_h, sixth_h) = (0.5 * h, h / 6.0);
-        let mut ws = self.workspace();
-        let mut jac = self.acc_jacobian();
+        let mut ws = self.workspace(avx);
+        let ld = ws.ld;
         let mut xv = x[..ns].to_vec();
         // The tangent ∂x/∂(x0, u): the identity and no input dependence at the start.
-        let mut t = vec![0.0; ns * n_cols];
+        let mut t = vec![0.0; ns * ld];
         for i in 0..ns {
-            t[i * n_cols + i] = 1.0;
+            t[i * ld + i] = 1.0;
         }
-        let mut k = vec![0.0; ns * n_cols];
+        // The first stage of the first step has the identity as its tangent: K = [A B].
+        let mut k = vec![0.0; ns * ld];
+        let mut s1 = vec![0.0; ns * ld];
         let mut kv = [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
         let mut stage = vec![0.0; ns];
         if !self.rk4 {
             for step in 0..n_steps {
-                self.stage_jacobian(&xv, u, &mut kv[0], &mut ws, &mut jac);
-                self.first_or_stage_tangent(step == 0, &jac, &ws, &t, &mut k);
-                for (ti, &ki) in t.iter_mut().zip(&k) {
-                    *ti += ki * h;
+                self.stage_jacobian(&xv, u, &mut kv[0], &mut ws);
+                if step == 0 {
+                    self.full_rows(&ws, &mut k);
+                    for ((o, &ti), &ki) in s1.iter_mut().zip(&t).zip(&k) {
+                        *o = ti + ki * h;
+                    }
+                } else {
+                    self.update(&ws, &t, StageOut::Euler { next: &mut s1, c: h });
                 }
+                std::mem::swap(&mut t, &mut s1);
                 for (xi, &d) in xv.iter_mut().zip(&kv[0]) {
                     *xi += d * h;
                 }
             }
-            return self.linearization(xv, &t);
+            return self.linearization(xv, &t, ld);
         }
-        let mut s = vec![0.0; ns * n_cols];
-        let mut sum = vec![0.0; ns * n_cols];
+        let mut s2 = vec![0.0; ns * ld];
+        let mut sum = vec![0.0; ns * ld];
         let advance = |stage: &mut [f64], x: &[f64], k: &[f64], dt: f64| {
             for ((si, &xi), &ki) in stage.iter_mut().zip(x).zip(k) {
                 *si = xi + ki * dt;
@@ -475,33 +585,47 @@ impl PhysicalKernel {
         };
         for step in 0..n_steps {
             let [k1, k2, k3, k4] = &mut kv;
-            self.stage_jacobian(&xv, u, k1, &mut ws, &mut jac);
-            self.first_or_stage_tangent(step == 0, &jac, &ws, &t, &mut k);
-            sum.copy_from_slice(&k);
-            advance(&mut s, &t, &k, half_h);
+            self.stage_jacobian(&xv, u, k1, &mut ws);
+            if step == 0 {
+                self.full_rows(&ws, &mut k);
+                for (((o, si), &ti), &ki) in s1.iter_mut().zip(sum.iter_mut()).zip(&t).zip(&k) {
+                    *si = ki;
+                    *o = ti + ki * half_h;
+                }
+            } else {
+                let out = StageOut::Start {
+                    sum: &mut sum,
+                    next: &mut s1,
+                    c: half_h,
+                };
+                self.update(&ws, &t, out);
+            }
             advance(&mut stage, &xv, k1, half_h);
-
-            self.stage_jacobian(&stage, u, k2, &mut ws, &mut jac);
-            self.stage_tangent(&jac, &ws, &s, &mut k, n_cols);
-            for (si, &ki) in sum.iter_mut().zip(&k) {
-                *si += ki * 2.0;
-            }
-            advance(&mut s, &t, &k, half_h);
+            self.stage_jacobian(&stage, u, k2, &mut ws);
+            let out = StageOut::Middle {
+                t: &t,
+                sum: &mut sum,
+                next: &mut s2,
+                c: half_h,
+            };
+            self.update(&ws, &s1, out);
             advance(&mut stage, &xv, k2, half_h);
-
-            self.stage_jacobian(&stage, u, k3, &mut ws, &mut jac);
-            self.stage_tangent(&jac, &ws, &s, &mut k, n_cols);
-            for (si, &ki) in sum.iter_mut().zip(&k) {
-                *si += ki * 2.0;
-            }
-            advance(&mut s, &t, &k, h);
+            self.stage_jacobian(&stage, u, k3, &mut ws);
+            let out = StageOut::Middle {
+                t: &t,
+                sum: &mut sum,
+                next: &mut s1,
+                c: h,
+            };
+            self.update(&ws, &s2, out);
             advance(&mut stage, &xv, k3, h);
-
-            self.stage_jacobian(&stage, u, k4, &mut ws, &mut jac);
-            self.stage_tangent(&jac, &ws, &s, &mut k, n_cols);
-            for ((ti, si), &ki) in t.iter_mut().zip(&sum).zip(&k) {
-                *ti += (si + ki) * sixth_h;
-            }
+            self.stage_jacobian(&stage, u, k4, &mut ws);
+            let out = StageOut::Finish {
+                t: &mut t,
+                sum: &sum,
+                c: sixth_h,
+            };
+            self.update(&ws, &s1, out);
             for ((((xi, &a), &b), &c), &d) in xv
                 .iter_mut()
                 .zip(k1.iter())
@@ -512,15 +636,40 @@ impl PhysicalKernel {
                 *xi += (a + (b + c) * 2.0 + d) * sixth_h;
             }
         }
-        self.linearization(xv, &t)
+        self.linearization(xv, &t, ld)
     }
+}
 
-    /// The first stage of the first step has the identity as its tangent: `[A B]` directly.
-    fn first_or_stage_tangent(&self, first: bool, jac: &AccJacobian, ws: &Workspace, t: &[f64], k: &mut [f64]) {
-        if first {
-            self.full_rows(jac, k);
-        } else {
-            self.stage_tangent(jac, ws, t, k, self.n_states + self.cable_ends.len());
+/// Applies one chunk `k` of a stage tangent at index `at` (`s` is the stage's input tangent).
+#[inline(always)]
+fn apply<const C: usize>(out: &mut StageOut, s: &[f64], at: usize, k: &[f64; C]) {
+    let chunk = at..at + C;
+    match out {
+        StageOut::Start { sum, next, c } => {
+            let (sum, next, t) = (&mut sum[chunk.clone()], &mut next[chunk.clone()], &s[chunk]);
+            for q in 0..C {
+                sum[q] = k[q];
+                next[q] = t[q] + k[q] * *c;
+            }
+        }
+        StageOut::Middle { t, sum, next, c } => {
+            let (sum, next, t) = (&mut sum[chunk.clone()], &mut next[chunk.clone()], &t[chunk]);
+            for q in 0..C {
+                sum[q] += k[q] * 2.0;
+                next[q] = t[q] + k[q] * *c;
+            }
+        }
+        StageOut::Finish { t, sum, c } => {
+            let (t, sum) = (&mut t[chunk.clone()], &sum[chunk]);
+            for q in 0..C {
+                t[q] += (sum[q] + k[q]) * *c;
+            }
+        }
+        StageOut::Euler { next, c } => {
+            let (next, t) = (&mut next[chunk.clone()], &s[chunk]);
+            for q in 0..C {
+                next[q] = t[q] + k[q] * *c;
+            }
         }
     }
 }
@@ -616,4 +765,38 @@ fn planar_accelerations<S: Real>(th: S, thd: S, f: [S; 3], tau: [S; 3], mt: &Mas
         )
     };
     [ax, az - mt.gravity, th_acc]
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{SpineModel, SpineParams};
+
+    #[test]
+    fn the_avx_build_of_the_product_loops_gives_the_baseline_builds_bits() {
+        for params in [SpineParams::spine2d(), SpineParams::spine3d(3)] {
+            let model = SpineModel::new(params).unwrap();
+            let kernel = model.kernel().expect("the physical variant has a kernel");
+            let mut x = model.rest_state();
+            for (i, v) in x.iter_mut().enumerate() {
+                *v += 1e-3 * ((i * 7 % 5) as f64 - 2.0);
+            }
+            let mut lengths = vec![0.0; model.n_cables()];
+            model.cable_lengths(&x, &mut lengths);
+            let u: Vec<f64> = lengths
+                .iter()
+                .enumerate()
+                .map(|(j, l)| l * (0.97 + 0.01 * (j % 5) as f64))
+                .collect();
+            let base = kernel.discrete_jacobian_in(&x, &u, 3, false);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx") {
+                let wide = kernel.discrete_jacobian_in(&x, &u, 3, true);
+                let bits = |m: &nalgebra::DMatrix<f64>| m.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+                assert_eq!(bits(&base.a), bits(&wide.a));
+                assert_eq!(bits(&base.b), bits(&wide.b));
+                assert_eq!(base.value, wide.value);
+            }
+            assert_eq!(base, model.discrete_jacobian(&x, &u, 3));
+        }
+    }
 }
