@@ -336,8 +336,15 @@ impl PhysicalKernel {
                     let Some(j) = ws.owner[other] else { continue };
                     let start = ws.slot_off[slot] + 3 * (self.block_start[j] - c0);
                     let dst = &mut ws.slot_force[start..start + 6 * dof];
-                    for (o, &v) in dst.iter_mut().zip(&w[e][..6 * dof]) {
-                        *o += v * load_sign;
+                    let src = &w[e][..6 * dof];
+                    if load_sign > 0.0 {
+                        for (o, &v) in dst.iter_mut().zip(src) {
+                            *o += v;
+                        }
+                    } else {
+                        for (o, &v) in dst.iter_mut().zip(src) {
+                            *o -= v;
+                        }
                     }
                 }
                 // ∂q̈/∂L0 through this body's solve.
@@ -439,10 +446,9 @@ impl PhysicalKernel {
             for g in (0..R).step_by(3) {
                 for j in (0..ld).step_by(C) {
                     let mut acc = [[0.0; C]; 3];
-                    for (k, ak) in a.chunks_exact(R).enumerate() {
+                    for (ak, srow) in a.chunks_exact(R).zip(s[c0 * ld..c1 * ld].chunks_exact(ld)) {
                         let ak: &[f64; 3] = ak[g..g + 3].try_into().expect("three rows");
-                        let at = (c0 + k) * ld + j;
-                        let srow: &[f64; C] = s[at..at + C].try_into().expect("a chunk");
+                        let srow: &[f64; C] = srow[j..j + C].try_into().expect("a chunk");
                         for i in 0..3 {
                             for q in 0..C {
                                 acc[i][q] += ak[i] * srow[q];
