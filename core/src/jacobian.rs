@@ -1,10 +1,24 @@
-//! Exact Jacobians by forward-mode automatic differentiation through the generic model code
-//! (so they are exact for every variant and integrator, quirks included). The physical
-//! variant simulates on the specialised kernel, which computes the same equations in another
-//! operation order: every stage derivative's value is the kernel's and its tangents the generic
-//! code's, so the stage points and the value (an MPC's affine offset) are the plant's bit for
-//! bit, and the Jacobians are the ones an FMU importer assembles from the FMU's derivatives
-//! and directional derivatives.
+//! Exact Jacobians of the continuous dynamics and of the discrete map.
+//!
+//! * Where the specialised kernel applies ([`SpineModel::uses_kernel`]: the physical variant,
+//!   Euler or RK4) [`SpineModel::continuous_jacobian`] and [`SpineModel::discrete_jacobian`]
+//!   use the kernel's hand-written tangent-linear code: per stage the accelerations' Jacobian
+//!   assembled body by body (slot kinematics, the cable law on the pulling cables, each body's
+//!   Newton–Euler solve), then the chain rule through the stages, where only the acceleration
+//!   rows need a product (the velocity rows of ẋ are copies). Plain `f64` in a fixed order,
+//!   no FMA: the same bits on every CPU (the product loops have an AVX build chosen at run
+//!   time, with the same operations). Five to eleven times faster than the dual numbers for the
+//!   three-vertebra 3D spine (README, "Performance of the core").
+//! * Everywhere else, and on request ([`SpineModel::continuous_jacobian_dual`],
+//!   [`SpineModel::discrete_jacobian_dual`]), forward-mode automatic differentiation through
+//!   the generic model code, exact for every variant and integrator, quirks included. With a
+//!   kernel every stage derivative's value is the kernel's and its tangents the generic code's.
+//!
+//! Both are exact: they agree to rounding (≤ 4e-15 of the largest entry at random states,
+//! `tests/kernel_jacobian.rs`), at a slack/taut kink both take the derivative of the branch
+//! the plant takes, and the value (an MPC's affine offset) is the plant's ẋ or step bit for
+//! bit. The kernel's Jacobians equal, to rounding, what an FMU importer assembles from the
+//! FMU's derivatives and directional derivatives (dual numbers).
 
 use nalgebra::DMatrix;
 

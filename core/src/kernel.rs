@@ -30,7 +30,8 @@
 //! is not used), sine and cosine from [`crate::trig`], so a state and input give the same bits
 //! on every platform. It differs from the generic path by rounding only (per-step agreement
 //! and trajectory drift are measured in `tests/kernel.rs`). The legacy variants, the legacy
-//! staging, and every derivative (dual numbers) keep the generic path.
+//! staging, and the dual-number derivatives keep the generic path; the Jacobians of this
+//! variant are the kernel's own tangent-linear code (`kernel_jacobian.rs`).
 
 use arrayvec::ArrayVec;
 

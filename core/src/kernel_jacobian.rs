@@ -559,8 +559,6 @@ impl PhysicalKernel {
         for i in 0..ns {
             t[i * ld + i] = 1.0;
         }
-        // The first stage of the first step has the identity as its tangent: K = [A B].
-        let mut k = vec![0.0; ns * ld];
         let mut s1 = vec![0.0; ns * ld];
         let mut kv = [vec![0.0; ns], vec![0.0; ns], vec![0.0; ns], vec![0.0; ns]];
         let mut stage = vec![0.0; ns];
@@ -568,9 +566,10 @@ impl PhysicalKernel {
             for step in 0..n_steps {
                 self.stage_jacobian(&xv, u, &mut kv[0], &mut ws);
                 if step == 0 {
-                    self.full_rows(&ws, &mut k);
-                    for ((o, &ti), &ki) in s1.iter_mut().zip(&t).zip(&k) {
-                        *o = ti + ki * h;
+                    // The first step's tangent is the identity: K = [A B].
+                    self.full_rows(&ws, &mut s1);
+                    for (o, &ti) in s1.iter_mut().zip(&t) {
+                        *o = ti + *o * h;
                     }
                 } else {
                     self.update(&ws, &t, StageOut::Euler { next: &mut s1, c: h });
@@ -593,9 +592,9 @@ impl PhysicalKernel {
             let [k1, k2, k3, k4] = &mut kv;
             self.stage_jacobian(&xv, u, k1, &mut ws);
             if step == 0 {
-                self.full_rows(&ws, &mut k);
-                for (((o, si), &ti), &ki) in s1.iter_mut().zip(sum.iter_mut()).zip(&t).zip(&k) {
-                    *si = ki;
+                // The first stage of the first step has the identity as its tangent: K = [A B].
+                self.full_rows(&ws, &mut sum);
+                for ((o, &ki), &ti) in s1.iter_mut().zip(&sum).zip(&t) {
                     *o = ti + ki * half_h;
                 }
             } else {

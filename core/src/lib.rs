@@ -14,8 +14,9 @@
 //!   `f64` simulation of the physical variant with Euler or RK4 runs on a specialised kernel
 //!   built once per model ([`SpineModel::uses_kernel`]); everything else, and every dual-number
 //!   evaluation, on the generic code ([`SpineModel::integrate_generic`]).
-//! * Exact Jacobians of the continuous and discrete dynamics ([`Linearization`]) by
-//!   forward-mode automatic differentiation ([`Dual`]).
+//! * Exact Jacobians of the continuous and discrete dynamics ([`Linearization`]): for the
+//!   kernel's models by its hand-written tangent-linear code chained through the integrator's
+//!   stages, for every other model by forward-mode automatic differentiation ([`Dual`]).
 //! * Inverse statics on clarabel ([`SpineModel::inverse_statics`]), bending references
 //!   ([`bending_reference`]) and tasks ([`Task`]).
 //!

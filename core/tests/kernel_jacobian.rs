@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::cases::{Rng, cable_census, models, random_case};
+use common::cases::{Rng, cable_census, evaluate, models, random_case};
 use nalgebra::DMatrix;
 use ultraspine_core::*;
 
@@ -39,18 +39,6 @@ fn linearize(model: &SpineModel, x: &[f64], u: &[f64], map: Option<usize>, dual:
         (Some(n), false) => model.discrete_jacobian(x, u, n),
         (Some(n), true) => model.discrete_jacobian_dual(x, u, n),
     }
-}
-
-fn evaluate(model: &SpineModel, x: &[f64], u: &[f64], map: Option<usize>) -> Vec<f64> {
-    let mut out = vec![0.0; model.n_states()];
-    match map {
-        None => model.derivative(x, u, &mut out),
-        Some(n) => {
-            out.copy_from_slice(x);
-            model.integrate(&mut out, u, n);
-        }
-    }
-    out
 }
 
 #[test]

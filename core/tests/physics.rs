@@ -1,6 +1,9 @@
 //! Physical invariants of the `physical` variant: energy conservation without damping,
 //! dissipation with it, cables that never push, exact Jacobians, static equilibria.
 
+mod common;
+
+use common::cases::evaluate;
 use proptest::prelude::*;
 use ultraspine_core::*;
 
@@ -198,17 +201,7 @@ fn jacobians_match_central_differences() {
                     None => model.continuous_jacobian(&x, &u),
                     Some(n) => model.discrete_jacobian(&x, &u, n),
                 };
-                let f = |x: &[f64], u: &[f64]| -> Vec<f64> {
-                    let mut out = vec![0.0; model.n_states()];
-                    match map {
-                        None => model.derivative(x, u, &mut out),
-                        Some(n) => {
-                            out.copy_from_slice(x);
-                            model.integrate(&mut out, u, n);
-                        }
-                    }
-                    out
-                };
+                let f = |x: &[f64], u: &[f64]| evaluate(&model, x, u, map);
                 let eps = 1e-7;
                 let scale = lin.a.amax().max(lin.b.amax()).max(1.0);
                 let mut worst = 0.0f64;

@@ -88,3 +88,17 @@ pub fn cable_census(model: &SpineModel, x: &[f64], u: &[f64]) -> [usize; 3] {
     }
     census
 }
+
+/// The map a linearisation linearises: ẋ at (x, u) (`map` None) or the state after `map`
+/// internal steps with `u` held.
+pub fn evaluate(model: &SpineModel, x: &[f64], u: &[f64], map: Option<usize>) -> Vec<f64> {
+    let mut out = vec![0.0; model.n_states()];
+    match map {
+        None => model.derivative(x, u, &mut out),
+        Some(n) => {
+            out.copy_from_slice(x);
+            model.integrate(&mut out, u, n);
+        }
+    }
+    out
+}
