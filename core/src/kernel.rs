@@ -153,7 +153,7 @@ pub(crate) fn mat_vec(a: &M3, t: &V3) -> V3 {
 }
 
 #[inline]
-pub(crate) fn mat_t_vec(a: &M3, t: &V3) -> V3 {
+fn mat_t_vec(a: &M3, t: &V3) -> V3 {
     [
         a[0][0] * t[0] + a[1][0] * t[1] + a[2][0] * t[2],
         a[0][1] * t[0] + a[1][1] * t[1] + a[2][1] * t[2],
@@ -171,7 +171,7 @@ pub(crate) fn cross(a: &V3, b: &V3) -> V3 {
 }
 
 #[inline]
-pub(crate) fn sub(a: &V3, b: &V3) -> V3 {
+fn sub(a: &V3, b: &V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
