@@ -30,7 +30,8 @@
 //! is not used), sine and cosine from [`crate::trig`], so a state and input give the same bits
 //! on every platform. It differs from the generic path by rounding only (per-step agreement
 //! and trajectory drift are measured in `tests/kernel.rs`). The legacy variants, the legacy
-//! staging, and every derivative (dual numbers) keep the generic path.
+//! staging, and the dual-number derivatives keep the generic path; the Jacobians of this
+//! variant are the kernel's own tangent-linear code (`kernel_jacobian.rs`).
 //!
 //! Lanes: every evaluation and the integrator are generic over a lane scalar
 //! ([`crate::lanes::Lane`]): `f64`, one environment, or [`F64x4`], four states of this model
@@ -60,11 +61,11 @@ const MAX_STATES: usize = 12 * MAX_VERTEBRAE;
 /// model keeps the generic path, which reports it the way it always has.
 const DEGENERATE_INERTIA: f64 = 1e-12;
 
-type V3<L = f64> = [L; 3];
-type M3<L = f64> = [[L; 3]; 3];
+pub(crate) type V3<L = f64> = [L; 3];
+pub(crate) type M3<L = f64> = [[L; 3]; 3];
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Geometry {
+pub(crate) enum Geometry {
     /// `(x, z, θ)` per body; node and slot coordinates are `(x, 0, z)` as in the generic model.
     Planar,
     /// `(x, y, z, T, G, P)` per body, `Rot = R3(P) R2(G) R1(T)`.
@@ -73,74 +74,74 @@ enum Geometry {
 
 /// Mass properties shared by every moving body (one node table for all vertebrae).
 #[derive(Clone, Copy, Debug)]
-struct MassTerms {
+pub(crate) struct MassTerms {
     /// 1 / (node mass × node count), 1/kg.
-    inv_total_mass: f64,
+    pub(crate) inv_total_mass: f64,
     /// First moment `m Σ t_j`, body frame, kg m.
-    first_moment: V3,
+    pub(crate) first_moment: V3,
     /// Whether `Σ t_j` is exactly zero (then the translational and rotational equations
     /// decouple and the coupling terms are skipped, as the generic model does).
-    decoupled: bool,
+    pub(crate) decoupled: bool,
     /// Inertia about the body origin, body frame, kg m² (spatial).
-    inertia: M3,
+    pub(crate) inertia: M3,
     /// Inverse inertia about the centre of mass, body frame, 1/(kg m²) (spatial).
-    inv_inertia_com: M3,
+    pub(crate) inv_inertia_com: M3,
     /// Planar: inverse of the scalar inertia about the centre of mass.
-    inv_planar_inertia_com: f64,
+    pub(crate) inv_planar_inertia_com: f64,
     /// Gravitational acceleration along −z, m/s².
-    gravity: f64,
+    pub(crate) gravity: f64,
 }
 
 /// The kernel: the tables of one model. Immutable; every evaluation uses its own scratch.
 #[derive(Clone, Debug)]
 pub(crate) struct PhysicalKernel {
-    geometry: Geometry,
+    pub(crate) geometry: Geometry,
     /// RK4 (else forward Euler).
-    rk4: bool,
+    pub(crate) rk4: bool,
     /// Internal step h, s.
-    step: f64,
-    n_bodies: usize,
-    n_states: usize,
+    pub(crate) step: f64,
+    pub(crate) n_bodies: usize,
+    pub(crate) n_states: usize,
     /// First state index of each moving body's block ([`crate::StateLayout::block`]). Inside
     /// a block the kernel reads the layout's order, checked when the kernel is built:
     /// positions, angles, then their rates.
-    block_start: ArrayVec<usize, MAX_VERTEBRAE>,
-    stiffness: f64,
-    damping: f64,
+    pub(crate) block_start: ArrayVec<usize, MAX_VERTEBRAE>,
+    pub(crate) stiffness: f64,
+    pub(crate) damping: f64,
     /// Body-frame coordinates of every slot; the fixed vertebra's slots come first.
-    slot_node: Vec<V3>,
+    pub(crate) slot_node: Vec<V3>,
     /// Slots of moving body b (0-based) are `body_slots[b]..body_slots[b + 1]`.
-    body_slots: Vec<usize>,
+    pub(crate) body_slots: Vec<usize>,
     /// Slots of each cable's lower and upper end, in input order.
-    cable_ends: Vec<[usize; 2]>,
-    mass: MassTerms,
+    pub(crate) cable_ends: Vec<[usize; 2]>,
+    pub(crate) mass: MassTerms,
 }
 
 /// What the kinematic pass leaves for the body pass: one body's rotation and angle terms.
-#[derive(Clone, Copy)]
-struct Frame<L = f64> {
-    rot: M3<L>,
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Frame<L = f64> {
+    pub(crate) rot: M3<L>,
     /// Body-frame angular velocity `E q̇_angles` (planar: unused).
-    omega_body: V3<L>,
+    pub(crate) omega_body: V3<L>,
     /// `(sin, cos)` of T and G (spatial) or of θ (planar, first pair).
-    trig: [L; 4],
+    pub(crate) trig: [L; 4],
 }
 
 /// Per-evaluation work space, sized to the model (nothing beyond it is initialised).
-struct Scratch<L = f64> {
+pub(crate) struct Scratch<L = f64> {
     /// World position and velocity of every slot, `[x, y, z, ẋ, ẏ, ż]` (one load stream per
     /// cable end).
-    kin: ArrayVec<[L; 6], MAX_SLOTS>,
+    pub(crate) kin: ArrayVec<[L; 6], MAX_SLOTS>,
     /// `R t` of the moving slots (lever arms about their body's origin).
-    rho: ArrayVec<V3<L>, MAX_SLOTS>,
+    pub(crate) rho: ArrayVec<V3<L>, MAX_SLOTS>,
     /// Cable force on each slot.
-    force: ArrayVec<V3<L>, MAX_SLOTS>,
-    frames: ArrayVec<Frame<L>, MAX_VERTEBRAE>,
+    pub(crate) force: ArrayVec<V3<L>, MAX_SLOTS>,
+    pub(crate) frames: ArrayVec<Frame<L>, MAX_VERTEBRAE>,
 }
 
 impl<L: Lane> Scratch<L> {
     #[inline(always)]
-    fn new(kernel: &PhysicalKernel) -> Self {
+    pub(crate) fn new(kernel: &PhysicalKernel) -> Self {
         let n = kernel.slot_node.len();
         let zero = L::splat(0.0);
         let zero3 = [zero; 3];
@@ -177,7 +178,7 @@ fn splat33<L: Lane>(a: &M3) -> M3<L> {
 }
 
 #[inline(always)]
-fn mat_vec<L: Lane>(a: &M3<L>, t: &V3<L>) -> V3<L> {
+pub(crate) fn mat_vec<L: Lane>(a: &M3<L>, t: &V3<L>) -> V3<L> {
     [
         a[0][0] * t[0] + a[0][1] * t[1] + a[0][2] * t[2],
         a[1][0] * t[0] + a[1][1] * t[1] + a[1][2] * t[2],
@@ -195,7 +196,7 @@ fn mat_t_vec<L: Lane>(a: &M3<L>, t: &V3<L>) -> V3<L> {
 }
 
 #[inline(always)]
-fn cross<L: Lane>(a: &V3<L>, b: &V3<L>) -> V3<L> {
+pub(crate) fn cross<L: Lane>(a: &V3<L>, b: &V3<L>) -> V3<L> {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -446,7 +447,7 @@ impl PhysicalKernel {
     /// A too-short vector is a caller's bug: fail loudly, as the generic path's indexing does,
     /// rather than let the cable loop (which zips cables with rest lengths) drop cables.
     /// Longer vectors are read up to the model's lengths, as the generic path reads them.
-    fn check_lengths<L>(&self, x: &[L], u: &[L]) {
+    pub(crate) fn check_lengths<L>(&self, x: &[L], u: &[L]) {
         assert!(x.len() >= self.n_states, "state shorter than the model's");
         assert!(u.len() >= self.cable_ends.len(), "fewer rest lengths than cables");
     }
@@ -467,7 +468,7 @@ impl PhysicalKernel {
     }
 
     #[inline(always)]
-    fn eval<L: Lane>(&self, x: &[L], u: &[L], xdot: &mut [L], s: &mut Scratch<L>) {
+    pub(crate) fn eval<L: Lane>(&self, x: &[L], u: &[L], xdot: &mut [L], s: &mut Scratch<L>) {
         match self.geometry {
             Geometry::Planar => {
                 self.planar_kinematics(x, s);
@@ -619,7 +620,7 @@ impl PhysicalKernel {
 
     /// Net force and torque about the origin of moving body b, world frame.
     #[inline(always)]
-    fn body_load<L: Lane>(&self, b: usize, s: &Scratch<L>) -> (V3<L>, V3<L>) {
+    pub(crate) fn body_load<L: Lane>(&self, b: usize, s: &Scratch<L>) -> (V3<L>, V3<L>) {
         let zero = L::splat(0.0);
         let mut f = [zero; 3];
         let mut tau = [zero; 3];
