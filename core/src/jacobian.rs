@@ -17,11 +17,14 @@
 //! Both are exact: they agree to rounding (≤ 4e-15 of the largest entry at random states,
 //! `tests/kernel_jacobian.rs`), at a slack/taut kink both take the derivative of the branch
 //! the plant takes, and the value (an MPC's affine offset) is the plant's ẋ or step bit for
-//! bit. The kernel's Jacobians equal, to rounding, what an FMU importer assembles from the
-//! FMU's derivatives and directional derivatives (dual numbers).
+//! bit. An FMU's directional derivatives of `der(state)` apply the kernel's stage Jacobian with
+//! the same products ([`SpineModel::derivative_tangent`]), so an importer that pushes them
+//! through the integrator's stages in the discrete Jacobian's order gets its A and B bit for
+//! bit (`fmu/examples/mpc_through_fmu.py`).
 
 use nalgebra::DMatrix;
 
+use crate::kernel_jacobian::DerivativeTangent;
 use crate::model::{MAX_CABLES, MAX_STATES, SpineModel};
 use crate::scalar::{Dual, Real};
 
@@ -165,6 +168,15 @@ pub struct Tangents {
 }
 
 impl SpineModel {
+    /// The Jacobian of ẋ at (x, u) from the specialised kernel's tangent-linear code, to apply
+    /// along many tangents with the discrete Jacobian's own products
+    /// ([`DerivativeTangent::apply`]); `None` for a model without the kernel
+    /// ([`Self::uses_kernel`]), whose tangents come from [`Self::directional_derivatives`].
+    /// Panics if a vector is shorter than the model's.
+    pub fn derivative_tangent(&self, x: &[f64], u: &[f64]) -> Option<DerivativeTangent> {
+        self.kernel().map(|k| k.derivative_tangent(x, u))
+    }
+
     /// One Jacobian-vector product at (x, u) along (dx, du), by forward-mode AD on `Dual<1>`
     /// numbers through the same generic code as the Jacobians (exact to rounding): what an
     /// FMU's directional derivatives return. Panics if a vector's length is not the model's.

@@ -645,6 +645,96 @@ impl PhysicalKernel {
     }
 }
 
+/// The Jacobian of ẋ = f(x, u) at one point, from the kernel's tangent-linear code, kept to be
+/// applied along many tangents ([`crate::SpineModel::derivative_tangent`]): what an FMU's
+/// directional derivatives of `der(state)` return.
+///
+/// [`DerivativeTangent::apply`] forms each entry of `A dx + B du` as the discrete Jacobian's
+/// products form an entry of `K = A S + [0 B]`: the velocity rows copied from `dx`, an
+/// acceleration row one sum over its body's state columns in order, from `0.0`, then the input
+/// term added. So tangents pushed through the integrator's stages in the discrete Jacobian's
+/// order (`sum = K1`, `sum += 2 K2`, `sum += 2 K3`, `X += (sum + K4) h/6`; `X + K c` for the
+/// stage points) give [`crate::SpineModel::discrete_jacobian`]'s columns bit for bit, up to the
+/// sign of zero entries: the input term's sum adds exact zeros the product does not.
+pub struct DerivativeTangent {
+    state: Vec<f64>,
+    inputs: Vec<f64>,
+    value: Vec<f64>,
+    block_start: Vec<usize>,
+    dof: usize,
+    ws: Workspace,
+}
+
+impl DerivativeTangent {
+    /// The state the Jacobian was taken at.
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    /// The rest lengths it was taken at.
+    pub fn inputs(&self) -> &[f64] {
+        &self.inputs
+    }
+
+    /// ẋ at that point: the kernel's, bit for bit.
+    pub fn value(&self) -> &[f64] {
+        &self.value
+    }
+
+    /// Whether it was taken at exactly (`x`, `u`) (the same bits).
+    pub fn is_at(&self, x: &[f64], u: &[f64]) -> bool {
+        let same =
+            |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
+        same(&self.state, x) && same(&self.inputs, u)
+    }
+
+    /// `out = A dx + B du`, the derivative of ẋ along (dx, du). Panics if a length is not the
+    /// model's.
+    pub fn apply(&self, dx: &[f64], du: &[f64], out: &mut [f64]) {
+        let (ns, nu, r, ld) = (self.state.len(), self.inputs.len(), self.dof, self.ws.ld);
+        assert!(
+            dx.len() == ns && out.len() == ns && du.len() == nu,
+            "DerivativeTangent::apply: dx and out need {ns} entries and du {nu}"
+        );
+        for (b, &bs) in self.block_start.iter().enumerate() {
+            out[bs..bs + r].copy_from_slice(&dx[bs + r..bs + 2 * r]);
+            let (c0, c1) = self.ws.cols[b];
+            let a = &self.ws.acc[self.ws.acc_off[b]..self.ws.acc_off[b] + r * (c1 - c0)];
+            for i in 0..r {
+                let mut acc = 0.0;
+                for (ak, &sk) in a.chunks_exact(r).zip(&dx[c0..c1]) {
+                    acc += ak[i] * sk;
+                }
+                let at = (b * r + i) * ld + ns;
+                let mut input = 0.0;
+                for (&bj, &dj) in self.ws.acc_input[at..at + nu].iter().zip(du) {
+                    input += bj * dj;
+                }
+                out[bs + r + i] = acc + input;
+            }
+        }
+    }
+}
+
+impl PhysicalKernel {
+    /// ẋ's Jacobian at (x, u), kept for [`DerivativeTangent::apply`].
+    pub(crate) fn derivative_tangent(&self, x: &[f64], u: &[f64]) -> DerivativeTangent {
+        self.check_lengths(x, u);
+        let (ns, nu) = (self.n_states, self.cable_ends.len());
+        let mut ws = self.workspace(false);
+        let mut value = vec![0.0; ns];
+        self.stage_jacobian(&x[..ns], &u[..nu], &mut value, &mut ws);
+        DerivativeTangent {
+            state: x[..ns].to_vec(),
+            inputs: u[..nu].to_vec(),
+            value,
+            block_start: self.block_start.to_vec(),
+            dof: self.dof(),
+            ws,
+        }
+    }
+}
+
 /// Applies one chunk `k` of a stage tangent at index `at` (`s` is the stage's input tangent).
 #[inline(always)]
 fn apply<const C: usize>(out: &mut StageOut, s: &[f64], at: usize, k: &[f64; C]) {

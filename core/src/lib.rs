@@ -44,6 +44,7 @@ mod trig;
 
 pub use error::{DivergenceCause, SpineError};
 pub use jacobian::{Linearization, TangentOutputs, Tangents};
+pub use kernel_jacobian::DerivativeTangent;
 pub use lanes::{LANES, LanePath};
 pub use layout::StateLayout;
 pub use model::{MAX_CABLES, MAX_STATES, SpineModel};

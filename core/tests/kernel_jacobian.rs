@@ -158,3 +158,156 @@ fn the_dual_number_path_stays_for_models_without_a_kernel() {
         );
     }
 }
+
+/// What an FMU importer does with the FMU's directional derivatives (`fmu/examples/
+/// mpc_through_fmu.py`): push every tangent column through the integrator's stages with
+/// [`DerivativeTangent::apply`], combining the stages in the discrete Jacobian's order. It must
+/// give `discrete_jacobian`'s value, A and B bit for bit (`==`, which does not tell -0 from +0).
+fn tangents_through_the_stages(model: &SpineModel, x: &[f64], u: &[f64], n_steps: usize) -> Linearization {
+    let (ns, nu) = (model.n_states(), model.n_cables());
+    let p = model.params();
+    let h = p.internal_step;
+    let rk4 = matches!(p.integrator, Integrator::Rk4);
+    let mut xv = x.to_vec();
+    // Column c of the tangent: its state part (∂x/∂(x0, u) column c) and its input seed.
+    let cols = ns + nu;
+    let mut t: Vec<Vec<f64>> = (0..cols)
+        .map(|c| (0..ns).map(|i| f64::from(u8::from(i == c))).collect())
+        .collect();
+    let seed_u = |c: usize| -> Vec<f64> { (0..nu).map(|j| f64::from(u8::from(ns + j == c))).collect() };
+    let stage_k = |at: &[f64], t: &[Vec<f64>]| -> (Vec<f64>, Vec<Vec<f64>>) {
+        let tangent = model.derivative_tangent(at, u).expect("a kernel model");
+        let k = (0..cols)
+            .map(|c| {
+                let mut out = vec![0.0; ns];
+                tangent.apply(&t[c], &seed_u(c), &mut out);
+                out
+            })
+            .collect();
+        (tangent.value().to_vec(), k)
+    };
+    let plus = |a: &[f64], b: &[f64], c: f64| -> Vec<f64> { a.iter().zip(b).map(|(&a, &b)| a + b * c).collect() };
+    for _ in 0..n_steps {
+        if !rk4 {
+            let (k1, d1) = stage_k(&xv, &t);
+            xv = plus(&xv, &k1, h);
+            t = t.iter().zip(&d1).map(|(t, d)| plus(t, d, h)).collect();
+            continue;
+        }
+        let (half, sixth) = (0.5 * h, h / 6.0);
+        let (k1, d1) = stage_k(&xv, &t);
+        let s1: Vec<Vec<f64>> = t.iter().zip(&d1).map(|(t, d)| plus(t, d, half)).collect();
+        let (k2, d2) = stage_k(&plus(&xv, &k1, half), &s1);
+        let s2: Vec<Vec<f64>> = t.iter().zip(&d2).map(|(t, d)| plus(t, d, half)).collect();
+        let (k3, d3) = stage_k(&plus(&xv, &k2, half), &s2);
+        let s3: Vec<Vec<f64>> = t.iter().zip(&d3).map(|(t, d)| plus(t, d, h)).collect();
+        let (k4, d4) = stage_k(&plus(&xv, &k3, h), &s3);
+        for c in 0..cols {
+            for i in 0..ns {
+                let sum = d1[c][i] + d2[c][i] * 2.0;
+                let sum = sum + d3[c][i] * 2.0;
+                t[c][i] += (sum + d4[c][i]) * sixth;
+            }
+        }
+        for i in 0..ns {
+            xv[i] += (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth;
+        }
+    }
+    Linearization {
+        value: xv,
+        a: DMatrix::from_fn(ns, ns, |i, j| t[j][i]),
+        b: DMatrix::from_fn(ns, nu, |i, j| t[ns + j][i]),
+    }
+}
+
+#[test]
+fn directional_derivatives_pushed_through_the_stages_give_the_discrete_jacobian_bit_for_bit() {
+    let mut rng = Rng(41);
+    for (label, model) in jacobian_models() {
+        let cases = if model.n_bodies() > 3 { 2 } else { 6 };
+        let mut census = [0; 3];
+        for _ in 0..cases {
+            let (x, u) = random_case(&model, &mut rng);
+            let c = cable_census(&model, &x, &u);
+            for i in 0..3 {
+                census[i] += c[i];
+            }
+            for n in [1, 3] {
+                let want = model.discrete_jacobian(&x, &u, n);
+                let got = tangents_through_the_stages(&model, &x, &u, n);
+                assert_eq!(got.value, want.value, "{label}, {n} steps: the value");
+                assert!(
+                    got.a == want.a,
+                    "{label}, {n} steps: A differs by {:e}",
+                    (&got.a - &want.a).amax()
+                );
+                assert!(
+                    got.b == want.b,
+                    "{label}, {n} steps: B differs by {:e}",
+                    (&got.b - &want.b).amax()
+                );
+            }
+        }
+        assert!(
+            census[0] > 0 && census[1] > 0,
+            "{label}: slack and pulling cables {census:?}"
+        );
+    }
+}
+
+#[test]
+fn a_derivative_tangent_is_the_continuous_jacobian_along_any_direction() {
+    let mut rng = Rng(43);
+    for (label, model) in jacobian_models() {
+        let (ns, nu) = (model.n_states(), model.n_cables());
+        let (x, u) = random_case(&model, &mut rng);
+        let tangent = model.derivative_tangent(&x, &u).expect("a kernel model");
+        assert!(tangent.is_at(&x, &u) && !tangent.is_at(&u, &x));
+        assert_eq!(
+            tangent.value(),
+            &evaluate(&model, &x, &u, None)[..],
+            "{label}: the value is the kernel's ẋ"
+        );
+        let jac = model.continuous_jacobian(&x, &u);
+        for _ in 0..4 {
+            let dx: Vec<f64> = (0..ns).map(|_| rng.sym(1.0)).collect();
+            let du: Vec<f64> = (0..nu).map(|_| rng.sym(1.0)).collect();
+            let mut got = vec![0.0; ns];
+            tangent.apply(&dx, &du, &mut got);
+            let want =
+                &jac.a * DMatrix::from_column_slice(ns, 1, &dx) + &jac.b * DMatrix::from_column_slice(nu, 1, &du);
+            let dual = model.directional_derivatives(
+                &x,
+                &u,
+                &dx,
+                &du,
+                TangentOutputs {
+                    derivative: true,
+                    ..Default::default()
+                },
+            );
+            let scale = want.amax().max(1.0);
+            for i in 0..ns {
+                assert!(
+                    (got[i] - want[i]).abs() <= 1e-12 * scale,
+                    "{label} row {i}: {} vs {}",
+                    got[i],
+                    want[i]
+                );
+                assert!(
+                    (got[i] - dual.derivative[i]).abs() <= 1e-12 * scale,
+                    "{label} row {i}: {} vs the dual numbers' {}",
+                    got[i],
+                    dual.derivative[i]
+                );
+            }
+        }
+    }
+    // No kernel, no tangent: the dual numbers serve those models.
+    let legacy = SpineModel::new(SpineParams::acc2017()).unwrap();
+    assert!(
+        legacy
+            .derivative_tangent(&legacy.rest_state(), &vec![0.1; legacy.n_cables()])
+            .is_none()
+    );
+}

@@ -16,8 +16,9 @@ closed loop); everything it needs about the plant comes through the FMU's FMI in
   RK4) stage by stage, each stage's state set with ``SetContinuousStates``, its derivative
   read with ``GetDerivatives``, and ∂der(state)/∂(state, rest_length) applied to the tangent
   directions with ``GetDirectionalDerivative`` (one call per direction: 10 per stage in 2D).
-  That is forward-mode differentiation of the step, the same arithmetic in the same order
-  as the core's dual numbers, so A and B come out bit for bit as the native ones;
+  That is forward-mode differentiation of the step: the FMU applies the core's stage
+  Jacobian along each direction with the products of the core's discrete Jacobian, and the
+  stages are combined in its order, so A and B come out bit for bit as the native ones;
 * the map's value x⁺ = F(x_t, ū) is probed on the plant itself: ``GetFMUState``, ``doStep``,
   read the outputs, ``SetFMUState`` (``--value stages`` takes it from the oracle's stages
   instead; both agree bit for bit).
@@ -241,8 +242,10 @@ class FmuLinearizer:
 
     def linearize(self, x, u):
         """(x⁺, A, B) of one control period at (x, u): the value from the integrator's stages,
-        A = ∂x⁺/∂x, B = ∂x⁺/∂u. The arithmetic mirrors the core's `integrate` on dual numbers
-        operation for operation (stage = x + k·(h/2), x⁺ = x + (k1 + (k2 + k3)·2 + k4)·(h/6))."""
+        A = ∂x⁺/∂x, B = ∂x⁺/∂u. The arithmetic mirrors the core's operation for operation: the
+        value as `integrate` (stage = x + k·(h/2), x⁺ = x + (k1 + (k2 + k3)·2 + k4)·(h/6)), the
+        tangent as `discrete_jacobian` (stage = X + K·(h/2), X⁺ = X + ((K1 + K2·2) + K3·2 + K4)·(h/6))
+        with the FMU's directional derivatives as K = A·S + B·S_u."""
         ns, nu, h = self.ns, self.nu, self.h
         self.inst.set(self.inst.input_vrs, u)
         x = np.array(x, dtype=float)
@@ -258,7 +261,11 @@ class FmuLinearizer:
             k3, d3 = self._eval(x + k2 * (0.5 * h), dx + d2 * (0.5 * h))
             k4, d4 = self._eval(x + k3 * h, dx + d3 * h)
             x = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
-            dx = dx + (d1 + (d2 + d3) * 2.0 + d4) * (h / 6.0)
+            # The tangent's stages combine in the core's discrete-Jacobian order, which differs
+            # from the value's: the kernel accumulates them as it goes.
+            acc = d1 + d2 * 2.0
+            acc = acc + d3 * 2.0
+            dx = dx + (acc + d4) * (h / 6.0)
         return x, dx[:, :ns].copy(), dx[:, ns:].copy()
 
 

@@ -7,8 +7,8 @@ use crate::vars::VariableId;
 
 impl Instance {
     /// Directional derivatives: `sensitivity = J · seed` with J = ∂unknowns/∂knowns at the
-    /// current point, exact (forward-mode AD through the core's generic dynamics, the same
-    /// code its Jacobians use). Knowns: `rest_length[j]`, `state[i]`; unknowns: `state[i]`,
+    /// current point, exact (see `jvp`: of `der(state)` the core's kernel Jacobian, applied
+    /// with its discrete Jacobian's products; of the tensions and lengths forward-mode AD). Knowns: `rest_length[j]`, `state[i]`; unknowns: `state[i]`,
     /// `tension[j]`, `cable_length[j]`, `der(state[i])`.
     pub fn directional_derivative(
         &mut self,

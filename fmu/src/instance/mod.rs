@@ -25,7 +25,7 @@ mod model_exchange;
 mod snapshot;
 mod values;
 
-use ultraspine_core::Spine;
+use ultraspine_core::{DerivativeTangent, Spine};
 
 use std::collections::HashMap;
 
@@ -224,6 +224,9 @@ pub struct Instance {
     /// Whether a rounded communication step was already reported since the last
     /// initialization (the Warning is logged once per run, not on every step).
     rounding_reported: bool,
+    /// ẋ's Jacobian at the point of the last directional derivative of `der(state)` (the
+    /// kernel's, see `jvp`): an importer asks for one direction per call at the same point.
+    derivative_tangent: Option<DerivativeTangent>,
 }
 
 /// Why a call failed. The instance returns these without logging; the C-API edge
@@ -333,6 +336,7 @@ impl Instance {
             poisoned: false,
             states: HashMap::new(),
             rounding_reported: false,
+            derivative_tangent: None,
         };
         inst.log_event(&format!(
             "{function}: instantiated {} ({})",

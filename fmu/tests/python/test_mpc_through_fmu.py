@@ -4,9 +4,9 @@ directional derivatives for the linearisation) and reproduces the native closed 
 
 The agreement asserted is exact (bit for bit), not a tolerance: the FMU's co-simulation step
 is the core's `integrate` (its outputs equal the core's trajectory bit for bit, see
-test_fmu_simulate), its directional derivatives are the core's generic dynamics on one-lane
-dual numbers, and the example pushes the tangents through the integrator's stages with the
-same operations in the same order as the core's multi-lane dual numbers, so the FMU-side
+test_fmu_simulate), its directional derivatives of der(state) apply the core's stage Jacobian
+(the kernel's tangent-linear code) with the products of the core's discrete Jacobian, and the
+example pushes the tangents through the integrator's stages in that Jacobian's order, so the FMU-side
 A, B and x⁺ are the native ones to the last bit; `act_with_model` then forms the offset and
 runs the QP with the same code as `act`. Any difference would be a real divergence.
 
