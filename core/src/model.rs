@@ -104,11 +104,33 @@ impl<S: Real> BodyPose<S> {
         }
     }
 
+    /// The planar rotation R(θ) of [`Self::planar`], from its sine and cosine.
+    fn planar_rotation(s: S, c: S) -> M3<S> {
+        let z = S::zero();
+        [[c, z, -s], [z, S::cst(1.0), z], [s, z, c]]
+    }
+
+    /// The spatial rotation `R3(P) R2(G) R1(T)` of [`Self::spatial`] from its factors.
+    fn spatial_rotation(r1: &M3<S>, r2: &M3<S>, r3: &M3<S>) -> M3<S> {
+        mul_r3(r3, &mul_r2_r1(r2, r1))
+    }
+
+    /// The rotation factors `R1(T)`, `R2(G)`, `R3(P)` of the angles' sines and cosines.
+    fn spatial_factors(st: S, ct: S, sg: S, cg: S, sp: S, cp: S) -> [M3<S>; 3] {
+        let z = S::zero();
+        let one = S::cst(1.0);
+        [
+            [[one, z, z], [z, ct, st], [z, -st, ct]],
+            [[cg, z, sg], [z, one, z], [-sg, z, cg]],
+            [[cp, sp, z], [-sp, cp, z], [z, z, one]],
+        ]
+    }
+
     /// Planar body, q = (x, z, θ): `r = p + R(θ) t` in the x–z plane, R = [[c, −s], [s, c]].
     fn planar(q: &[S], qd: &[S]) -> Self {
         let z = S::zero();
         let (s, c) = (q[2].sin(), q[2].cos());
-        let rot = [[c, z, -s], [z, S::cst(1.0), z], [s, z, c]];
+        let rot = Self::planar_rotation(s, c);
         let d = [[-s, z, -c], [z, z, z], [c, z, -s]];
         let th = qd[2];
         let mut omega = d;
@@ -133,18 +155,15 @@ impl<S: Real> BodyPose<S> {
     /// Spatial body, q = (x, y, z, T, G, P): `Rot = R3(P) R2(G) R1(T)` (§3.2).
     fn spatial(q: &[S], qd: &[S]) -> Self {
         let z = S::zero();
-        let one = S::cst(1.0);
         let (st, ct) = (q[3].sin(), q[3].cos());
         let (sg, cg) = (q[4].sin(), q[4].cos());
         let (sp, cp) = (q[5].sin(), q[5].cos());
         // Factors and their first and second derivatives.
-        let r1 = [[one, z, z], [z, ct, st], [z, -st, ct]];
+        let [r1, r2, r3] = Self::spatial_factors(st, ct, sg, cg, sp, cp);
         let r1d = [[z, z, z], [z, -st, ct], [z, -ct, -st]];
         let r1dd = [[z, z, z], [z, -ct, -st], [z, st, -ct]];
-        let r2 = [[cg, z, sg], [z, one, z], [-sg, z, cg]];
         let r2d = [[-sg, z, cg], [z, z, z], [-cg, z, -sg]];
         let r2dd = [[-cg, z, -sg], [z, z, z], [sg, z, -cg]];
-        let r3 = [[cp, sp, z], [-sp, cp, z], [z, z, one]];
         let r3d = [[-sp, cp, z], [-cp, -sp, z], [z, z, z]];
         let r3dd = [[-cp, -sp, z], [sp, -cp, z], [z, z, z]];
         // Products of the factors through their sparsity (R2-type × R1-type needs 8 products,
@@ -155,7 +174,7 @@ impl<S: Real> BodyPose<S> {
         let bc02 = mul_r2_r1(&r2, &r1dd);
         let bc20 = mul_r2_r1(&r2dd, &r1);
         let bc11 = mul_r2_r1(&r2d, &r1d);
-        let rot = mul_r3(&r3, &bc00);
+        let rot = Self::spatial_rotation(&r1, &r2, &r3);
         let d_t = mul_r3(&r3, &bc01);
         let d_g = mul_r3(&r3, &bc10);
         let d_p = mul_r3(&r3d, &bc00);
@@ -471,6 +490,40 @@ impl SpineModel {
     pub fn node_positions(&self, x: &[f64]) -> Vec<Vec<[f64; 3]>> {
         let kin = self.kinematics(x, false);
         kin.r.chunks(self.nodes.len()).map(<[_]>::to_vec).collect()
+    }
+
+    /// The node positions of [`Self::node_positions`], the same numbers, flat into `out`
+    /// (`(n_bodies + 1) · nodes_per_body` entries, the fixed vertebra's first): from each
+    /// body's rotation alone, without the velocities and the rotation derivatives the dynamics
+    /// need, and without allocating once `out` has its capacity (the environments' collision
+    /// test runs it every control step). Panics if `x` is shorter than the state.
+    pub fn node_positions_into(&self, x: &[f64], out: &mut Vec<[f64; 3]>) {
+        assert!(x.len() >= self.n_states(), "state shorter than the model's");
+        out.clear();
+        let fixed = BodyPose::<f64>::fixed();
+        out.extend(self.nodes.iter().map(|t| fixed.node_position(t)));
+        for b in 0..self.n_bodies() {
+            let q = &x[self.layout.coordinates(b)];
+            let (p, rot) = if self.dof == 3 {
+                let (s, c) = (q[2].sin(), q[2].cos());
+                ([q[0], 0.0, q[1]], BodyPose::<f64>::planar_rotation(s, c))
+            } else {
+                let (st, ct) = (q[3].sin(), q[3].cos());
+                let (sg, cg) = (q[4].sin(), q[4].cos());
+                let (sp, cp) = (q[5].sin(), q[5].cos());
+                let [r1, r2, r3] = BodyPose::<f64>::spatial_factors(st, ct, sg, cg, sp, cp);
+                ([q[0], q[1], q[2]], BodyPose::spatial_rotation(&r1, &r2, &r3))
+            };
+            out.extend(self.nodes.iter().map(|t| {
+                let r = m3_vec(&rot, t);
+                [p[0] + r[0], p[1] + r[1], p[2] + r[2]]
+            }));
+        }
+    }
+
+    /// Nodes per body (the node table's length).
+    pub fn nodes_per_body(&self) -> usize {
+        self.nodes.len()
     }
 
     /// Cable tensions at (x, u) by the variant's rule. Physical: N. Legacy variants: the

@@ -123,11 +123,10 @@ pub struct Task {
     pub(crate) initial_rest_lengths: Vec<f64>,
 }
 
-impl Task {
-    /// Build a task; `vertebrae` applies to 3D tasks (the paper tasks are defined for any n,
-    /// the legacy 3D task only for the published n = 3).
-    pub fn new(name: TaskName, vertebrae: usize) -> Result<Self, SpineError> {
-        let params = match name {
+impl TaskName {
+    /// The plant parameters [`Task::new`] builds the task on; `vertebrae` applies to 3D tasks.
+    fn default_params(self, vertebrae: usize) -> Result<SpineParams, SpineError> {
+        Ok(match self {
             TaskName::Bend2d => SpineParams::spine2d(),
             TaskName::Bend2dPaper => SpineParams {
                 internal_step: 1e-5,
@@ -148,8 +147,35 @@ impl Task {
                 }
                 SpineParams::acc2017()
             }
-        };
-        Self::with_params(name, params)
+        })
+    }
+
+    /// Control steps of one episode, [`Task::steps`] of `Task::new(self, vertebrae)`, from the
+    /// reference alone (building the task also solves the inverse statics at every sample,
+    /// a few hundred milliseconds).
+    pub fn episode_steps(self, vertebrae: usize) -> Result<usize, SpineError> {
+        let params = self.default_params(vertebrae)?;
+        Ok(episode_steps(
+            self,
+            &bending_reference(self.model(), params.vertebrae, self.timing()),
+        ))
+    }
+}
+
+/// Episode lengths of the original runs: 2D 399 steps (404 points carry the look-ahead), 3D 79
+/// steps; the default timing runs over every sample.
+fn episode_steps(name: TaskName, reference: &Reference) -> usize {
+    match (name.model(), name.timing()) {
+        (ModelKind::Spine2d, Timing::Paper) => 399,
+        _ => reference.len() - 1,
+    }
+}
+
+impl Task {
+    /// Build a task; `vertebrae` applies to 3D tasks (the paper tasks are defined for any n,
+    /// the legacy 3D task only for the published n = 3).
+    pub fn new(name: TaskName, vertebrae: usize) -> Result<Self, SpineError> {
+        Self::with_params(name, name.default_params(vertebrae)?)
     }
 
     /// The task `name` on a robot of other parameters (stiffness, damping, node mass, ...):
@@ -189,12 +215,7 @@ impl Task {
             .into_iter()
             .map(|s| s.rest_lengths)
             .collect();
-        // Episode lengths of the original runs: 2D 399 steps (404 points carry the look-ahead),
-        // 3D 79 steps; the default timing runs over every sample.
-        let steps = match (name.model(), name.timing()) {
-            (ModelKind::Spine2d, Timing::Paper) => 399,
-            _ => reference.len() - 1,
-        };
+        let steps = episode_steps(name, &reference);
         let mut initial_state = reference.states[0].clone();
         if name.model() == ModelKind::Spine3d && name.timing() == Timing::Paper {
             // The original 3D runs started at rest at the first reference pose.

@@ -233,3 +233,24 @@ fn rest_pose_and_reference_read_through_the_layout() {
 fn a_vertebra_beyond_the_top_is_refused() {
     StateLayout::new(ModelKind::Spine3d, 3).height(3);
 }
+
+#[test]
+fn a_tasks_episode_length_is_known_without_building_the_task() {
+    for name in TaskName::ALL {
+        let sizes: &[usize] = if name == TaskName::Bend3dLegacy {
+            &[3]
+        } else {
+            &[1, 3, 7]
+        };
+        for &n in sizes {
+            let task = Task::new(name, n).unwrap();
+            assert_eq!(
+                name.episode_steps(n).unwrap(),
+                task.steps(),
+                "{} n = {n}",
+                name.as_str()
+            );
+        }
+    }
+    assert!(TaskName::Bend3dLegacy.episode_steps(2).is_err());
+}

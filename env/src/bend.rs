@@ -794,12 +794,18 @@ impl BendTask {
         if dmin <= 0.0 {
             return false;
         }
-        let nodes = self.spine.node_positions();
-        for a in 0..nodes.len() {
-            for b in a + 1..nodes.len() {
-                for pa in &nodes[a][1..] {
-                    for pb in &nodes[b][1..] {
-                        if segment_distance(&nodes[a][0], pa, &nodes[b][0], pb) < dmin {
+        // The positions alone (`node_positions_into`: the same numbers as `node_positions`
+        // at a fraction of the cost; this runs every control step).
+        let model = self.spine.model();
+        let per = model.nodes_per_body();
+        let mut flat = Vec::with_capacity((model.n_bodies() + 1) * per);
+        model.node_positions_into(self.spine.state(), &mut flat);
+        let bodies: Vec<&[[f64; 3]]> = flat.chunks_exact(per).collect();
+        for a in 0..bodies.len() {
+            for b in a + 1..bodies.len() {
+                for pa in &bodies[a][1..] {
+                    for pb in &bodies[b][1..] {
+                        if segment_distance(&bodies[a][0], pa, &bodies[b][0], pb) < dmin {
                             return true;
                         }
                     }

@@ -907,7 +907,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("INFO_KEYS", bend::info_keys())?;
     // The default timing's episode length (the registered environments' `max_episode_steps`).
-    m.add("EPISODE_STEPS", Task::new(TaskName::Bend2d, 1).map_err(to_py)?.steps())?;
+    m.add("EPISODE_STEPS", TaskName::Bend2d.episode_steps(1).map_err(to_py)?)?;
     m.add("TASKS", TaskName::ALL.iter().map(|t| t.as_str()).collect::<Vec<_>>())?;
     m.add(
         "PARAMETERS",
