@@ -45,10 +45,11 @@ shipped-numbers: env-develop $(PD_PLUGIN) policy-results
 # The robustness sweep (env/sweeps/robustness.toml: every built-in policy and the shipped
 # learned policies on bend2d and bend3d, the plant's stiffness ×0.8/×1.2, damping ×0.5/×2 and
 # node mass ×1.2 with the controllers' model nominal, with and without the §8 noise), then
-# its table and figure: $(OUT)/robustness/robustness.md|.csv|.png. `RAY=1` runs the episodes
+# its table and figure: $(OUT)/robustness/robustness.md|.csv|.png, the README's generated
+# robustness block and docs/figures/robustness.png|.csv. `RAY=1` runs the episodes
 # as Ray tasks (a local instance; `RAY=ADDRESS` joins a cluster). Resumes an interrupted run.
 ROBUSTNESS_SWEEP := env/sweeps/robustness.toml
 .PHONY: robustness
 robustness: env-develop
 	$(BENCH) --sweep $(ROBUSTNESS_SWEEP) --out $(OUT)/robustness $(if $(RAY),--ray $(if $(filter 1,$(RAY)),,$(RAY)))
-	$(PY) -m ultraspine.robustness --out $(OUT)/robustness
+	$(PY) -m ultraspine.robustness --out $(OUT)/robustness --readme README.md --figures docs/figures

@@ -14,6 +14,7 @@ import matplotlib.image
 import pytest
 from ultraspine import _core, robustness
 from ultraspine.cli import main
+from ultraspine.shipped import markers
 from ultraspine.sweep import Sweep
 
 SWEEP = """
@@ -95,7 +96,10 @@ def test_the_table_and_csv_hold_the_json_numbers(sweep_out):
     # The markdown: a table per (task, noise), cells mean ± sd in mm, rounded.
     text = (sweep_out / "robustness.md").read_text()
     sections = re.split(r"^## ", text, flags=re.M)[1:]
-    assert [s.splitlines()[0] for s in sections] == ["bend2d, with the §8 noise", "bend3d, with the §8 noise"]
+    assert [s.splitlines()[0] for s in sections] == [
+        "bend2d, with the §8 noise (2 seeds)",
+        "bend3d, with the §8 noise (2 seeds)",
+    ]
     checked = 0
     for s in sections:
         head = s.splitlines()[0]
@@ -118,6 +122,31 @@ def test_the_table_and_csv_hold_the_json_numbers(sweep_out):
     image = matplotlib.image.imread(sweep_out / "robustness.png")
     # One panel per task (columns) and noise setting (rows).
     assert image.shape[0] == 420 + 80 and image.shape[1] == 2 * 560
+
+
+@pytest.mark.slow
+def test_the_readme_block_and_the_figure_copies_are_written(sweep_out, tmp_path):
+    begin, end = markers(robustness.README_BLOCK, "make robustness")
+    readme = tmp_path / "README.md"
+    readme.write_text(f"before\n{begin}\nan old table\n{end}\nafter\n")
+    figures = tmp_path / "figures"
+    assert robustness.main(["--out", str(sweep_out), "--readme", str(readme), "--figures", str(figures)]) == 0
+    text = readme.read_text()
+    assert text.startswith(f"before\n{begin}\n") and text.endswith(f"\n{end}\nafter\n")
+    assert "an old table" not in text
+    block = text.split(begin)[1].split(end)[0]
+    md = (sweep_out / "robustness.md").read_text()
+    # The same tables as robustness.md, under bold captions instead of headings.
+    assert [x for x in block.splitlines() if x.startswith("|")] == [x for x in md.splitlines() if x.startswith("|")]
+    assert "**bend2d, with the §8 noise (2 seeds)**" in block.splitlines()
+    assert "##" not in block
+    for name in ("robustness.png", "robustness.csv"):
+        assert (figures / name).read_bytes() == (sweep_out / name).read_bytes()
+    # A file without the block's markers is refused, and left as it was.
+    other = tmp_path / "other.md"
+    other.write_text("no markers\n")
+    assert robustness.main(["--out", str(sweep_out), "--readme", str(other)]) == 2
+    assert other.read_text() == "no markers\n"
 
 
 @pytest.mark.parametrize(

@@ -11,7 +11,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test_learned import FLOAT32_ROUNDING
-from ultraspine.evaluation import RESULT_BASELINES, TABLE_MARKERS, policy_table, shipped_result, shipped_results
+from ultraspine.evaluation import (
+    NOISY_EPISODES,
+    RESULT_BASELINES,
+    TABLE_MARKERS,
+    evaluate,
+    evaluate_noisy_episode,
+    policy_table,
+    shipped_result,
+    shipped_results,
+)
 from ultraspine.learned import exported_path, file_sha256, load_export
 from ultraspine.policies import SB3Policy
 
@@ -28,12 +37,35 @@ def test_shipped_policy_reproduces_its_result(task):
     """Every evaluated number of result.json (the policy, the baselines, the ratios) is
     deterministic and comes out exactly: `ultraspine evaluate --write` made it."""
     result = json.loads((POLICIES / task / "result.json").read_text())
-    got = shipped_result(f"sb3:{model(task)}", task)
+    got = shipped_result(f"sb3:{model(task)}", task, noisy_episodes=0)
     assert got["policy"]["inference"] == "rust"
     for key in ("policy", *RESULT_BASELINES[task], "ratio_to_reference_mpc"):
         assert got[key] == result[key], key
     # The issue's goal: within 2x of the reference-input MPC on the same task.
     assert got["policy"]["top_rms_position_error_m"] < 2 * result["reference-mpc"]["top_rms_position_error_m"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", TASKS)
+def test_shipped_noisy_evaluation_reproduces_its_result(task):
+    """The 10-seed evaluation under the §8 noise in result.json comes out exactly: in full for
+    the learned policy and the feedforward; for the MPCs (the smoothing MPC takes about 50 s
+    per bend3d episode) their first episode, with the mean and the spread checked against
+    their recorded per-episode figures."""
+    noisy = json.loads((POLICIES / task / "result.json").read_text())["noise"]
+    assert noisy["episodes"] == NOISY_EPISODES and noisy["seed"] == 0
+    for name, spec in (("policy", f"sb3:{model(task)}"), ("feedforward", "feedforward")):
+        assert evaluate(spec, task, NOISY_EPISODES, 0, noise=True) == noisy[name], name
+    for name in ("reference-mpc", "smoothing-mpc"):
+        per_episode = noisy[name]["per_episode_top_rms_position_error_m"]
+        assert len(per_episode) == NOISY_EPISODES
+        assert evaluate_noisy_episode(name, task, 0) == per_episode[0], name
+        assert noisy[name]["top_rms_position_error_m"] == pytest.approx(np.mean(per_episode), rel=1e-12)
+        assert noisy[name]["top_rms_position_error_std_m"] == pytest.approx(np.std(per_episode, ddof=1), rel=1e-9)
+    ref = noisy["reference-mpc"]
+    assert noisy["ratio_to_reference_mpc"]["top_rms_position_error"] == (
+        noisy["policy"]["top_rms_position_error_m"] / ref["top_rms_position_error_m"]
+    )
 
 
 @pytest.mark.parametrize("task", TASKS)

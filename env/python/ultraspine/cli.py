@@ -183,7 +183,9 @@ def cmd_train(args: argparse.Namespace) -> int:
         "env_kwargs": env_kwargs,
     }
     if args.eval:
-        result.update(shipped_result(f"sb3:{path}", args.task))
+        # The noise-free part only: `make policy-results` adds the 10-seed noisy evaluation
+        # (about 10 minutes, mostly the smoothing MPC on bend3d).
+        result.update(shipped_result(f"sb3:{path}", args.task, noisy_episodes=0))
     (out / "result.json").write_text(json.dumps(result, indent=2) + "\n")
     print(json.dumps(result, indent=2))
     return 0

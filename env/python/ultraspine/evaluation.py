@@ -16,6 +16,15 @@ RESULT_KEYS = (
     "top_rms_angle_error_rad",
 )
 
+#: The §8-noise evaluation of a ``result.json``: episodes 0..K-1 of a run with base seed 0
+#: (noise and policy seeds 0..K-1, as ``ultraspine bench --noise --episodes 10``), for the
+#: issue's second figure, the mean over 10 seeds.
+NOISY_EPISODES = 10
+
+#: What the noisy evaluation adds to :data:`RESULT_KEYS`: the spread over the seeds and each
+#: seed's figure (so a test can check one episode without re-running all of them).
+NOISY_KEYS = ("top_rms_position_error_std_m", "per_episode_top_rms_position_error_m")
+
 #: The baselines a ``result.json`` compares a learned policy with, per task.
 RESULT_BASELINES = {
     "bend2d": ("feedforward", "reference-mpc", "smoothing-mpc"),
@@ -23,30 +32,58 @@ RESULT_BASELINES = {
 }
 
 
-def evaluate(spec: str, task: str, episodes: int = 1, seed: int = 0, inference: str = "auto") -> dict:
+def evaluate(
+    spec: str, task: str, episodes: int = 1, seed: int = 0, inference: str = "auto", noise: bool = False
+) -> dict:
     """``spec`` (any ``--policy`` of the benchmark) on ``task`` through the benchmark's episode
-    runner: the :data:`RESULT_KEYS` of its summary, and ``inference`` for a learned policy."""
+    runner: the :data:`RESULT_KEYS` of its summary, and ``inference`` for a learned policy;
+    with ``noise`` (the §8 noise, noise seed ``seed + episode``) also the :data:`NOISY_KEYS`."""
     from .bench import resolve, run_policy
 
     resolved = resolve(spec, task, inference=inference)
-    summary = run_policy(task, spec, episodes=episodes, seed=seed, resolved=resolved).summary()
+    summary = run_policy(task, spec, episodes=episodes, seed=seed, noise=noise, resolved=resolved).summary()
     out = {k: summary[k] for k in RESULT_KEYS}
+    if noise:
+        out["top_rms_position_error_std_m"] = summary["top_rms_position_error_std_m"]
+        out["per_episode_top_rms_position_error_m"] = [m["top_rms_position_error_m"] for m in summary["per_episode"]]
     if "inference" in summary:
         out["inference"] = summary["inference"]
     return out
 
 
-def shipped_result(spec: str, task: str, episodes: int = 1, seed: int = 0) -> dict:
-    """The evaluated part of a shipped ``result.json``: the policy, the task's baselines and
-    the ratios to the reference MPC (every number deterministic, on any CPU)."""
-    result = {"policy": evaluate(spec, task, episodes, seed)}
-    for name in RESULT_BASELINES[task]:
-        result[name] = evaluate(name, task, episodes, seed)
+def evaluate_noisy_episode(spec: str, task: str, episode: int) -> float:
+    """Episode ``episode`` of the noisy evaluation alone (the same seeds as in
+    :func:`shipped_result`): its top RMS position error, m."""
+    from .bench import resolve, run_episode
+
+    return run_episode(task, resolve(spec, task), episode, 0, True).metrics["top_rms_position_error_m"]
+
+
+def _ratios(result: dict) -> dict:
     ref = result["reference-mpc"]
-    result["ratio_to_reference_mpc"] = {
+    return {
         "top_rms_position_error": result["policy"]["top_rms_position_error_m"] / ref["top_rms_position_error_m"],
         "top_rms_angle_error": result["policy"]["top_rms_angle_error_rad"] / ref["top_rms_angle_error_rad"],
     }
+
+
+def shipped_result(
+    spec: str, task: str, episodes: int = 1, seed: int = 0, noisy_episodes: int = NOISY_EPISODES
+) -> dict:
+    """The evaluated part of a shipped ``result.json``: the policy, the task's baselines and
+    the ratios to the reference MPC (every number deterministic, on any CPU); with
+    ``noisy_episodes`` > 0 the same under the §8 noise in ``"noise"``, as means over that many
+    seeds (the smoothing MPC's ten noisy bend3d episodes take about 8 minutes)."""
+    result = {"policy": evaluate(spec, task, episodes, seed)}
+    for name in RESULT_BASELINES[task]:
+        result[name] = evaluate(name, task, episodes, seed)
+    result["ratio_to_reference_mpc"] = _ratios(result)
+    if noisy_episodes > 0:
+        noisy = {"episodes": noisy_episodes, "seed": 0, "policy": evaluate(spec, task, noisy_episodes, 0, noise=True)}
+        for name in RESULT_BASELINES[task]:
+            noisy[name] = evaluate(name, task, noisy_episodes, 0, noise=True)
+        noisy["ratio_to_reference_mpc"] = _ratios(noisy)
+        result["noise"] = noisy
     return result
 
 
@@ -58,29 +95,44 @@ def _length(m: float) -> str:
     return f"{m * 1e6:.3g} µm" if m < 1e-4 else f"{m * 1e3:.3g} mm"
 
 
+def _noisy_cell(entry: dict | None) -> str:
+    if entry is None:
+        return "not evaluated"
+    mean, sd = entry["top_rms_position_error_m"], entry["top_rms_position_error_std_m"]
+    return f"{_length(mean)} ± {_length(sd)}"
+
+
 def policy_table(results: dict[str, dict]) -> str:
     """The Markdown table of shipped policies (``results``: task → its result.json), every
     number from the files."""
     names = {"reference-mpc": "reference-input MPC", "smoothing-mpc": "smoothing MPC", "feedforward": "feedforward"}
     lines = [
-        "| task | policy | RMS position error | RMS angle error | inference | training |",
-        "|---|---|---:|---:|---|---|",
+        "| task | policy | RMS position error | RMS angle error | with the §8 noise (mean ± sd) | inference | training |",
+        "|---|---|---:|---:|---:|---|---|",
     ]
     for task, r in results.items():
         p = r["policy"]
+        noisy = r.get("noise", {})
         minutes = r["train_wall_time_s"] / 60
         mode = r.get("env_kwargs", {}).get("action_mode", "normalized")
         lines.append(
             f"| {task} | {r['algo'].upper()} (`policies/{task}`) | {_length(p['top_rms_position_error_m'])} "
-            f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {p['inference']} "
+            f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {_noisy_cell(noisy.get('policy'))} | {p['inference']} "
             f"| {mode} actions, {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min (`make train-{task}`) |"
         )
         for name in RESULT_BASELINES[task]:
             b = r[name]
             lines.append(
                 f"| {task} | {names[name]} | {_length(b['top_rms_position_error_m'])} "
-                f"| {b['top_rms_angle_error_rad'] * 1e3:.3g} mrad | | |"
+                f"| {b['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {_noisy_cell(noisy.get(name))} | | |"
             )
+    episodes = {r.get("noise", {}).get("episodes") for r in results.values()} - {None}
+    if episodes:
+        lines.append("")
+        lines.append(
+            f"The noisy column: top RMS position error over {', '.join(map(str, sorted(episodes)))} episodes "
+            "with the §8 noise (noise seeds 0, 1, ...; sample standard deviation)."
+        )
     return "\n".join(lines)
 
 
@@ -106,6 +158,9 @@ def write_policy_table(markdown: str | Path, policies: str | Path) -> None:
 __all__ = [
     "RESULT_KEYS",
     "RESULT_BASELINES",
+    "NOISY_EPISODES",
+    "NOISY_KEYS",
+    "evaluate_noisy_episode",
     "TABLE_MARKERS",
     "evaluate",
     "shipped_result",

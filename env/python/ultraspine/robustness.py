@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -141,24 +142,22 @@ def cell(run: Run | None) -> str:
     return f"{run.mean_m * MM:.3g} ± {run.sd_m * MM:.2g}"
 
 
-def table(runs: list[Run], relative_to: Path) -> str:
-    """``robustness.md``: one table per (task, noise setting)."""
-    lines = [
-        "# Robustness: the parameters perturbed",
-        "",
-        "Top vertebra's RMS position error in mm, mean ± sd over the seeds (one number: one seed;",
-        "noise-free episodes are deterministic). Columns: the plant's (or model's) parameters as",
-        "factors of each task's nominal values. From `python -m ultraspine.robustness`.",
-    ]
+def sections(runs: list[Run], relative_to: Path, heading: str = "## ") -> list[str]:
+    """The tables (one per task and noise setting, under ``heading`` captions) and the list of
+    failed runs: the body of ``robustness.md`` and of the README's block."""
+    lines: list[str] = []
     cols = perturbations(runs)
     for task in _ordered(r.task for r in runs):
         for noise in _ordered({r.noise for r in runs if r.task == task}):
             here = [r for r in runs if r.task == task and r.noise == noise]
             cols_here = [c for c in cols if any(r.perturbation == c for r in here)]
             by = {(r.policy, r.perturbation): r for r in here}
+            seeds = max(r.episodes for r in here)
             lines += [
                 "",
-                f"## {task}, {'with' if noise else 'without'} the §8 noise",
+                f"{heading}{task}, {'with' if noise else 'without'} the §8 noise"
+                + (f" ({seeds} seeds)" if noise else "")
+                + ("**" if heading == "**" else ""),
                 "",
                 "| policy | " + " | ".join(cols_here) + " |",
                 "|---|" + "---|" * len(cols_here),
@@ -170,8 +169,38 @@ def table(runs: list[Run], relative_to: Path) -> str:
     if failed:
         lines += ["", "Failed runs:", ""]
         lines += [f"- `{r.path.relative_to(relative_to)}`: {r.error}" for r in failed]
+    return lines
+
+
+def table(runs: list[Run], relative_to: Path) -> str:
+    """``robustness.md``: one table per (task, noise setting)."""
+    lines = [
+        "# Robustness: the parameters perturbed",
+        "",
+        "Top vertebra's RMS position error in mm, mean ± sd over the seeds (one number: one seed;",
+        "noise-free episodes are deterministic). Columns: the plant's (or model's) parameters as",
+        "factors of each task's nominal values. From `python -m ultraspine.robustness`.",
+    ]
+    lines += sections(runs, relative_to)
     lines += ["", "![robustness](robustness.png)"]
     return "\n".join(lines) + "\n"
+
+
+#: The README block the full sweep's tables go into (``--readme``), between these markers.
+README_BLOCK = "robustness-table"
+
+
+def readme_block(runs: list[Run], relative_to: Path) -> str:
+    """The README's block: the tables with bold captions (no headings in the README's outline)."""
+    return "\n".join(sections(runs, relative_to, heading="**")).strip("\n")
+
+
+def write_readme(readme: Path, runs: list[Run], relative_to: Path) -> None:
+    """Replace the README's :data:`README_BLOCK` with :func:`readme_block`."""
+    from .shipped import markers, replace_block
+
+    begin, end = markers(README_BLOCK, "make robustness")
+    readme.write_text(replace_block(readme.read_text(), begin, end, readme_block(runs, relative_to), str(readme)))
 
 
 def write_csv(path: Path, runs: list[Run]) -> None:
@@ -232,8 +261,10 @@ def figure(path: Path, runs: list[Run]) -> None:
     plt.close(fig)
 
 
-def write(out: str | Path) -> list[Path]:
-    """Write ``robustness.md``, ``.csv`` and ``.png`` into a sweep's output directory."""
+def write(out: str | Path, readme: str | Path | None = None, figures: str | Path | None = None) -> list[Path]:
+    """Write ``robustness.md``, ``.csv`` and ``.png`` into a sweep's output directory; with
+    ``readme``, its :data:`README_BLOCK` too, and with ``figures``, a copy of the figure and the
+    CSV there (``robustness.png``, ``robustness.csv``)."""
     out = Path(out)
     runs = collect(out)
     if not runs:
@@ -242,16 +273,27 @@ def write(out: str | Path) -> list[Path]:
     paths[0].write_text(table(runs, out))
     write_csv(paths[1], runs)
     figure(paths[2], runs)
+    if readme is not None:
+        write_readme(Path(readme), runs, out)
+        paths.append(Path(readme))
+    if figures is not None:
+        figures = Path(figures)
+        figures.mkdir(parents=True, exist_ok=True)
+        for src in paths[1:3]:
+            shutil.copyfile(src, figures / src.name)
+            paths.append(figures / src.name)
     return paths
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ultraspine.robustness", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", required=True, help="the sweep's output directory")
+    parser.add_argument("--readme", help=f"also rewrite this Markdown file's {README_BLOCK} block")
+    parser.add_argument("--figures", help="also copy robustness.png and robustness.csv into this directory")
     args = parser.parse_args(argv)
     try:
-        paths = write(args.out)
-    except FileNotFoundError as e:
+        paths = write(args.out, args.readme, args.figures)
+    except (FileNotFoundError, ValueError) as e:
         print(f"ultraspine.robustness: error: {e}", file=sys.stderr)
         return 2
     print("wrote " + ", ".join(str(p) for p in paths))

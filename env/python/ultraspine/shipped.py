@@ -57,9 +57,9 @@ class ShippedError(ValueError):
     """A missing benchmark result or a README without a block's markers."""
 
 
-def markers(name: str) -> tuple[str, str]:
-    """The begin and end markers of generated block ``name``."""
-    return f"<!-- generated:{name} (make shipped-numbers) -->", f"<!-- generated:end {name} -->"
+def markers(name: str, command: str = "make shipped-numbers") -> tuple[str, str]:
+    """The begin and end markers of generated block ``name``, made by ``command``."""
+    return f"<!-- generated:{name} ({command}) -->", f"<!-- generated:end {name} -->"
 
 
 def replace_block(text: str, begin: str, end: str, content: str, where: str = "the text") -> str:
