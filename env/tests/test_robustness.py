@@ -149,6 +149,42 @@ def test_the_readme_block_and_the_figure_copies_are_written(sweep_out, tmp_path)
     assert other.read_text() == "no markers\n"
 
 
+def test_the_readmes_robustness_block_holds_the_shipped_csvs_numbers():
+    """The README's block and docs/figures/robustness.csv come from the same `make robustness`
+    run: every cell is the CSV row's mean ± sd as robustness.cell formats it, and every row
+    has its cell."""
+    root = Path(__file__).resolve().parents[2]
+    rows = list(csv.DictReader((root / "docs" / "figures" / "robustness.csv").open()))
+    by = {(r["task"], r["noise"] == "True", robustness.short_policy(r["policy"]), r["perturbation"]): r for r in rows}
+    begin, end = markers(robustness.README_BLOCK, "make robustness")
+    block = (root / "README.md").read_text().split(begin, 1)[1].split(end, 1)[0]
+    checked, task, noise, cols = 0, None, None, []
+    for line in block.splitlines():
+        if line.startswith("**"):
+            head = line.strip("*")
+            task, noise = head.split(",")[0], "with the" in head
+        elif line.startswith("| policy |"):
+            cols = [c.strip() for c in line.strip("|").split("|")][1:]
+        elif line.startswith("| "):
+            policy, *cells = [c.strip() for c in line.strip("|").split("|")]
+            for col, text in zip(cols, cells, strict=True):
+                r = by[(task, noise, policy, col)]
+                run = robustness.Run(
+                    task=task,
+                    noise=noise,
+                    policy=r["policy"],
+                    perturbation=col,
+                    order=(),
+                    mean_m=float(r[robustness.METRIC]),
+                    sd_m=float(r[robustness.METRIC_SD]),
+                    episodes=int(r["episodes"]),
+                    path=Path(r["json"]),
+                )
+                assert text == robustness.cell(run), (task, noise, policy, col)
+                checked += 1
+    assert checked == len(rows) > 0
+
+
 @pytest.mark.parametrize(
     "table, message",
     [
