@@ -142,26 +142,46 @@ pub(crate) struct Scratch<L = f64> {
 impl<L: Lane> Scratch<L> {
     #[inline(always)]
     pub(crate) fn new(kernel: &PhysicalKernel) -> Self {
+        let mut s = Self::EMPTY;
+        s.fill(kernel);
+        s
+    }
+
+    /// Empty arrays (nothing initialised: no bytes to copy).
+    pub(crate) const EMPTY: Self = Self {
+        kin: ArrayVec::new_const(),
+        rho: ArrayVec::new_const(),
+        force: ArrayVec::new_const(),
+        frames: ArrayVec::new_const(),
+    };
+
+    /// Fill in place, the model's entries only. The arrays are sized for the largest model
+    /// (58 KB in four lanes); building them by `collect` and moving them copied every byte of
+    /// that capacity, several times per call (94 % of a one-step 2D lane call's instructions,
+    /// callgrind), so the hot callers start from [`Self::EMPTY`] in their own frame.
+    #[inline(always)]
+    pub(crate) fn fill(&mut self, kernel: &PhysicalKernel) {
         let n = kernel.slot_node.len();
         let zero = L::splat(0.0);
         let zero3 = [zero; 3];
-        Self {
-            // The fixed vertebra's slots keep these positions (and zero velocity) for good.
-            kin: kernel
+        // The fixed vertebra's slots keep these positions (and zero velocity) for good.
+        self.kin.clear();
+        self.kin.extend(
+            kernel
                 .slot_node
                 .iter()
-                .map(|t| [L::splat(t[0]), L::splat(t[1]), L::splat(t[2]), zero, zero, zero])
-                .collect(),
-            rho: (0..n).map(|_| zero3).collect(),
-            force: (0..n).map(|_| zero3).collect(),
-            frames: (0..kernel.n_bodies)
-                .map(|_| Frame {
-                    rot: [zero3; 3],
-                    omega_body: zero3,
-                    trig: [zero; 4],
-                })
-                .collect(),
-        }
+                .map(|t| [L::splat(t[0]), L::splat(t[1]), L::splat(t[2]), zero, zero, zero]),
+        );
+        self.rho.clear();
+        self.rho.extend((0..n).map(|_| zero3));
+        self.force.clear();
+        self.force.extend((0..n).map(|_| zero3));
+        self.frames.clear();
+        self.frames.extend((0..kernel.n_bodies).map(|_| Frame {
+            rot: [zero3; 3],
+            omega_body: zero3,
+            trig: [zero; 4],
+        }));
     }
 }
 
@@ -209,10 +229,11 @@ fn sub<L: Lane>(a: &V3<L>, b: &V3<L>) -> V3<L> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-/// A stack vector of `len` zeros.
+/// `len` zeros in place (see [`Scratch::fill`]: no copy of the capacity).
 #[inline(always)]
-fn lane_zeros<L: Lane>(len: usize) -> Stack<L, MAX_STATES> {
-    (0..len).map(|_| L::splat(0.0)).collect()
+fn zero_fill<L: Lane>(v: &mut Stack<L, MAX_STATES>, len: usize) {
+    v.clear();
+    v.extend((0..len).map(|_| L::splat(0.0)));
 }
 
 /// The lane integrator compiled for AVX2 (x86-64) or NEON (aarch64) when the CPU has it,
@@ -410,8 +431,10 @@ impl PhysicalKernel {
         let x = &mut x[..ns];
         let h = self.step;
         let (half_h, sixth_h) = (0.5 * h, h / 6.0);
-        let mut scratch = Scratch::new(self);
-        let mut k1 = lane_zeros(ns);
+        let mut scratch = Scratch::EMPTY;
+        scratch.fill(self);
+        let mut k1 = Stack::new_const();
+        zero_fill(&mut k1, ns);
         if !self.rk4 {
             for _ in 0..n_steps {
                 self.eval(x, u, &mut k1, &mut scratch);
@@ -421,10 +444,15 @@ impl PhysicalKernel {
             }
             return;
         }
-        let mut k2 = lane_zeros(ns);
-        let mut k3 = lane_zeros(ns);
-        let mut k4 = lane_zeros(ns);
-        let mut stage = lane_zeros(ns);
+        let (mut k2, mut k3, mut k4, mut stage) = (
+            Stack::new_const(),
+            Stack::new_const(),
+            Stack::new_const(),
+            Stack::new_const(),
+        );
+        for v in [&mut k2, &mut k3, &mut k4, &mut stage] {
+            zero_fill(v, ns);
+        }
         let advance = |stage: &mut [L], x: &[L], k: &[L], dt: f64| {
             for ((si, &xi), &ki) in stage.iter_mut().zip(x).zip(k) {
                 *si = xi + ki * dt;
