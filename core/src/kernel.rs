@@ -142,23 +142,27 @@ pub(crate) struct Scratch<L = f64> {
 impl<L: Lane> Scratch<L> {
     #[inline(always)]
     pub(crate) fn new(kernel: &PhysicalKernel) -> Self {
-        let mut s = Self::EMPTY;
+        let mut s = Self::empty();
         s.fill(kernel);
         s
     }
 
-    /// Empty arrays (nothing initialised: no bytes to copy).
-    pub(crate) const EMPTY: Self = Self {
-        kin: ArrayVec::new_const(),
-        rho: ArrayVec::new_const(),
-        force: ArrayVec::new_const(),
-        frames: ArrayVec::new_const(),
-    };
+    /// Empty arrays, nothing initialised. (A `const` of the same value is materialised as
+    /// 39 KB of zeros in four lanes: a `memset` per call.)
+    #[inline(always)]
+    pub(crate) fn empty() -> Self {
+        Self {
+            kin: ArrayVec::new(),
+            rho: ArrayVec::new(),
+            force: ArrayVec::new(),
+            frames: ArrayVec::new(),
+        }
+    }
 
     /// Fill in place, the model's entries only. The arrays are sized for the largest model
     /// (58 KB in four lanes); building them by `collect` and moving them copied every byte of
     /// that capacity, several times per call (94 % of a one-step 2D lane call's instructions,
-    /// callgrind), so the hot callers start from [`Self::EMPTY`] in their own frame.
+    /// callgrind), so the hot callers start from [`Self::empty`] in their own frame.
     #[inline(always)]
     pub(crate) fn fill(&mut self, kernel: &PhysicalKernel) {
         let n = kernel.slot_node.len();
@@ -431,7 +435,7 @@ impl PhysicalKernel {
         let x = &mut x[..ns];
         let h = self.step;
         let (half_h, sixth_h) = (0.5 * h, h / 6.0);
-        let mut scratch = Scratch::EMPTY;
+        let mut scratch = Scratch::empty();
         scratch.fill(self);
         let mut k1 = Stack::new_const();
         zero_fill(&mut k1, ns);
