@@ -486,17 +486,20 @@ impl SpineModel {
         e
     }
 
-    /// Node positions in the world frame, body by body (the fixed vertebra first), m.
+    /// Node positions in the world frame, body by body (the fixed vertebra first), m
+    /// ([`Self::node_positions_into`], nested).
     pub fn node_positions(&self, x: &[f64]) -> Vec<Vec<[f64; 3]>> {
-        let kin = self.kinematics(x, false);
-        kin.r.chunks(self.nodes.len()).map(<[_]>::to_vec).collect()
+        let mut flat = Vec::with_capacity((self.n_bodies() + 1) * self.nodes.len());
+        self.node_positions_into(x, &mut flat);
+        flat.chunks(self.nodes.len()).map(<[_]>::to_vec).collect()
     }
 
-    /// The node positions of [`Self::node_positions`], the same numbers, flat into `out`
-    /// (`(n_bodies + 1) · nodes_per_body` entries, the fixed vertebra's first): from each
-    /// body's rotation alone, without the velocities and the rotation derivatives the dynamics
-    /// need, and without allocating once `out` has its capacity (the environments' collision
-    /// test runs it every control step). Panics if `x` is shorter than the state.
+    /// The node positions flat into `out` (`(n_bodies + 1) · body_nodes().len()` entries, the
+    /// fixed vertebra's first), the same numbers as the dynamics' kinematics
+    /// ([`Self::node_positions_generic`]): from each body's rotation alone, without the
+    /// velocities and the rotation derivatives the dynamics need, and without allocating once
+    /// `out` has its capacity (the environments' collision test runs it every control step).
+    /// Panics if `x` is shorter than the state.
     pub fn node_positions_into(&self, x: &[f64], out: &mut Vec<[f64; 3]>) {
         assert!(x.len() >= self.n_states(), "state shorter than the model's");
         out.clear();
@@ -519,11 +522,6 @@ impl SpineModel {
                 [p[0] + r[0], p[1] + r[1], p[2] + r[2]]
             }));
         }
-    }
-
-    /// Nodes per body (the node table's length).
-    pub fn nodes_per_body(&self) -> usize {
-        self.nodes.len()
     }
 
     /// Cable tensions at (x, u) by the variant's rule. Physical: N. Legacy variants: the

@@ -164,24 +164,25 @@ fn a_diverging_state_surfaces_as_non_finite_in_the_kernel_too() {
 }
 
 #[test]
-fn node_positions_into_gives_the_node_positions_bit_for_bit() {
+fn node_positions_into_gives_the_kinematics_positions_bit_for_bit() {
     let mut rng = Rng(57);
     for (label, model) in models() {
         let mut flat = Vec::new();
+        let per = model.body_nodes().len();
         for _ in 0..8 {
             let (x, _) = random_case(&model, &mut rng);
             model.node_positions_into(&x, &mut flat);
-            let nested = model.node_positions(&x);
-            assert_eq!(nested.len(), model.n_bodies() + 1, "{label}");
-            let want: Vec<[f64; 3]> = nested.concat();
-            assert_eq!(flat.len(), want.len(), "{label}");
-            for (g, w) in flat.iter().zip(&want) {
+            assert_eq!(flat.len(), (model.n_bodies() + 1) * per, "{label}");
+            for (i, got) in flat.iter().enumerate() {
+                let (body, node) = (i / per, i % per);
+                let want = model.node_positions_generic(&x, body, &model.body_nodes()[node]);
                 assert!(
-                    g.iter().zip(w).all(|(a, b)| a.to_bits() == b.to_bits()),
-                    "{label}: {g:?} vs {w:?}"
+                    got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "{label} body {body} node {node}: {got:?} vs {want:?}"
                 );
             }
-            assert!(flat.chunks_exact(model.nodes_per_body()).count() == nested.len());
+            let nested = model.node_positions(&x);
+            assert_eq!(nested.concat(), flat, "{label}: node_positions is the same, nested");
         }
     }
 }

@@ -797,7 +797,7 @@ impl BendTask {
         // The positions alone (`node_positions_into`: the same numbers as `node_positions`
         // at a fraction of the cost; this runs every control step).
         let model = self.spine.model();
-        let per = model.nodes_per_body();
+        let per = model.body_nodes().len();
         let mut flat = Vec::with_capacity((model.n_bodies() + 1) * per);
         model.node_positions_into(self.spine.state(), &mut flat);
         let bodies: Vec<&[[f64; 3]]> = flat.chunks_exact(per).collect();

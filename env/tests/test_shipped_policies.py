@@ -13,6 +13,7 @@ import pytest
 from test_learned import FLOAT32_ROUNDING
 from ultraspine.evaluation import (
     NOISY_EPISODES,
+    NOISY_SEED,
     RESULT_BASELINES,
     TABLE_MARKERS,
     evaluate,
@@ -53,9 +54,9 @@ def test_shipped_noisy_evaluation_reproduces_its_result(task):
     per bend3d episode) their first episode, with the mean and the spread checked against
     their recorded per-episode figures."""
     noisy = json.loads((POLICIES / task / "result.json").read_text())["noise"]
-    assert noisy["episodes"] == NOISY_EPISODES and noisy["seed"] == 0
+    assert noisy["episodes"] == NOISY_EPISODES and noisy["seed"] == NOISY_SEED
     for name, spec in (("policy", f"sb3:{model(task)}"), ("feedforward", "feedforward")):
-        assert evaluate(spec, task, NOISY_EPISODES, 0, noise=True) == noisy[name], name
+        assert evaluate(spec, task, NOISY_EPISODES, NOISY_SEED, noise=True) == noisy[name], name
     for name in ("reference-mpc", "smoothing-mpc"):
         per_episode = noisy[name]["per_episode_top_rms_position_error_m"]
         assert len(per_episode) == NOISY_EPISODES

@@ -16,10 +16,11 @@ RESULT_KEYS = (
     "top_rms_angle_error_rad",
 )
 
-#: The §8-noise evaluation of a ``result.json``: episodes 0..K-1 of a run with base seed 0
-#: (noise and policy seeds 0..K-1, as ``ultraspine bench --noise --episodes 10``), for the
-#: issue's second figure, the mean over 10 seeds.
+#: The §8-noise evaluation of a ``result.json``: episodes 0..K-1 of a run with base seed
+#: NOISY_SEED (noise and policy seeds NOISY_SEED + 0..K-1, as ``ultraspine bench --noise --episodes 10``),
+#: for the issue's second figure, the mean over 10 seeds.
 NOISY_EPISODES = 10
+NOISY_SEED = 0
 
 #: What the noisy evaluation adds to :data:`RESULT_KEYS`: the spread over the seeds and each
 #: seed's figure (so a test can check one episode without re-running all of them).
@@ -56,7 +57,7 @@ def evaluate_noisy_episode(spec: str, task: str, episode: int) -> float:
     :func:`shipped_result`): its top RMS position error, m."""
     from .bench import resolve, run_episode
 
-    return run_episode(task, resolve(spec, task), episode, 0, True).metrics["top_rms_position_error_m"]
+    return run_episode(task, resolve(spec, task), episode, NOISY_SEED, True).metrics["top_rms_position_error_m"]
 
 
 def _ratios(result: dict) -> dict:
@@ -79,9 +80,13 @@ def shipped_result(
         result[name] = evaluate(name, task, episodes, seed)
     result["ratio_to_reference_mpc"] = _ratios(result)
     if noisy_episodes > 0:
-        noisy = {"episodes": noisy_episodes, "seed": 0, "policy": evaluate(spec, task, noisy_episodes, 0, noise=True)}
+        noisy = {
+            "episodes": noisy_episodes,
+            "seed": NOISY_SEED,
+            "policy": evaluate(spec, task, noisy_episodes, NOISY_SEED, noise=True),
+        }
         for name in RESULT_BASELINES[task]:
-            noisy[name] = evaluate(name, task, noisy_episodes, 0, noise=True)
+            noisy[name] = evaluate(name, task, noisy_episodes, NOISY_SEED, noise=True)
         noisy["ratio_to_reference_mpc"] = _ratios(noisy)
         result["noise"] = noisy
     return result
@@ -159,6 +164,7 @@ __all__ = [
     "RESULT_KEYS",
     "RESULT_BASELINES",
     "NOISY_EPISODES",
+    "NOISY_SEED",
     "NOISY_KEYS",
     "evaluate_noisy_episode",
     "TABLE_MARKERS",
