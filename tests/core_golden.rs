@@ -15,7 +15,14 @@ use ultraspine_core::{Spine, Task, TaskName};
 /// sine and cosine): the same dynamics in another operation order. Over this scenario the
 /// kernel's states stay within 3.3e-15 (norm-wise relative) of the generic path's, which
 /// produced the old digest.
-const GOLDEN: (usize, u64) = (100, 0x5639_a777_8c05_e8f7);
+///
+/// Changed a second time, from `0x5639_a777_8c05_e8f7`, when the product stopped calling the
+/// platform libm (`core/src/math.rs`): the disturbance's Gaussian samples now come from the
+/// polar method on the portable logarithm instead of `rand_distr`'s ziggurat on glibc's `exp`
+/// and `ln` (another stream for the same seed), and the reference, the inverse statics and the
+/// generic path take the kernel's own sine and cosine. (This scenario's old digest happened to
+/// survive glibc's FMA variants being masked; the shipped bend2d benchmark did not.)
+const GOLDEN: (usize, u64) = (100, 0xebf0_be8c_b742_508e);
 
 fn fnv1a(bits: impl Iterator<Item = u64>) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;

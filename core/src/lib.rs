@@ -31,6 +31,7 @@ mod kernel;
 mod kernel_jacobian;
 mod lanes;
 mod layout;
+pub mod math;
 mod model;
 mod noise;
 mod params;

@@ -15,6 +15,7 @@ use arrayvec::ArrayVec;
 use crate::error::{DivergenceCause, SpineError};
 use crate::kernel::PhysicalKernel;
 use crate::layout::StateLayout;
+use crate::math;
 use crate::params::{CableKind, CableSpec, MAX_NODES, MAX_VERTEBRAE, ModelKind, NodeRef, SpineParams, Variant};
 use crate::scalar::Real;
 
@@ -364,7 +365,7 @@ impl SpineModel {
             for b in 0..self.n_bodies() {
                 let g = x[self.layout.bend_angle(b)];
                 // Compare the cosine, not the angle: G and G + 2π are the same singularity.
-                if g.cos().abs() <= limit.cos() {
+                if math::cos(g).abs() <= math::cos(limit) {
                     return Err(DivergenceCause::EulerSingularity {
                         vertebra: b + 1,
                         angle: g,
@@ -508,12 +509,12 @@ impl SpineModel {
         for b in 0..self.n_bodies() {
             let q = &x[self.layout.coordinates(b)];
             let (p, rot) = if self.dof == 3 {
-                let (s, c) = (q[2].sin(), q[2].cos());
+                let (s, c) = math::sin_cos(q[2]);
                 ([q[0], 0.0, q[1]], BodyPose::<f64>::planar_rotation(s, c))
             } else {
-                let (st, ct) = (q[3].sin(), q[3].cos());
-                let (sg, cg) = (q[4].sin(), q[4].cos());
-                let (sp, cp) = (q[5].sin(), q[5].cos());
+                let (st, ct) = math::sin_cos(q[3]);
+                let (sg, cg) = math::sin_cos(q[4]);
+                let (sp, cp) = math::sin_cos(q[5]);
                 let [r1, r2, r3] = BodyPose::<f64>::spatial_factors(st, ct, sg, cg, sp, cp);
                 ([q[0], q[1], q[2]], BodyPose::spatial_rotation(&r1, &r2, &r3))
             };

@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 use serde::{Deserialize, Serialize};
 
 use crate::layout::StateLayout;
+use crate::math;
 use crate::params::ModelKind;
 
 /// Timing of a bending reference.
@@ -86,7 +87,10 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
             let dt = 1e-5;
             let beta = linspace(final_bend_angle(1, 3), 404);
             // The single vertebra's coordinates [x, z, θ] along the arc.
-            let pos: Vec<[f64; 3]> = beta.iter().map(|&b| [0.1 * b.sin(), 0.1 * b.cos(), -b]).collect();
+            let pos: Vec<[f64; 3]> = beta
+                .iter()
+                .map(|&b| [0.1 * math::sin(b), 0.1 * math::cos(b), -b])
+                .collect();
             let states = (0..pos.len())
                 .map(|k| {
                     let (a, b) = if k + 1 < pos.len() { (k, k + 1) } else { (k - 1, k) };
@@ -107,11 +111,11 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
                     let (s, ds) = min_jerk(t, DEFAULT_BEND_DURATION);
                     let (b, db) = (bf * s, bf * ds);
                     let mut x = vec![0.0; layout.state_len()];
-                    x[layout.x_position(0)] = 0.1 * b.sin();
-                    x[layout.height(0)] = 0.1 * b.cos();
+                    x[layout.x_position(0)] = 0.1 * math::sin(b);
+                    x[layout.height(0)] = 0.1 * math::cos(b);
                     x[layout.bend_angle(0)] = -b;
-                    x[layout.rate_of(layout.x_position(0))] = 0.1 * b.cos() * db;
-                    x[layout.height_rate(0)] = -0.1 * b.sin() * db;
+                    x[layout.rate_of(layout.x_position(0))] = 0.1 * math::cos(b) * db;
+                    x[layout.height_rate(0)] = -0.1 * math::sin(b) * db;
                     x[layout.bend_angle_rate(0)] = -db;
                     x
                 })
@@ -128,8 +132,8 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
                 let mut x = vec![0.0; layout.state_len()];
                 for i in 0..n {
                     let (r, b) = (0.1 * (i + 1) as f64, betas[i][k]);
-                    x[layout.x_position(i)] = r * b.sin();
-                    x[layout.height(i)] = r * b.cos();
+                    x[layout.x_position(i)] = r * math::sin(b);
+                    x[layout.height(i)] = r * math::cos(b);
                     x[layout.bend_angle(i)] = b;
                 }
                 x
@@ -160,11 +164,11 @@ pub fn bending_reference(model: ModelKind, n: usize, timing: Timing) -> Referenc
                     for i in 0..n {
                         let bf = final_bend_angle(i + 1, n);
                         let (r, b, db) = (0.1 * (i + 1) as f64, bf * s, bf * ds);
-                        x[layout.x_position(i)] = r * b.sin();
-                        x[layout.height(i)] = r * b.cos();
+                        x[layout.x_position(i)] = r * math::sin(b);
+                        x[layout.height(i)] = r * math::cos(b);
                         x[layout.bend_angle(i)] = b;
-                        x[layout.rate_of(layout.x_position(i))] = r * b.cos() * db;
-                        x[layout.height_rate(i)] = -r * b.sin() * db;
+                        x[layout.rate_of(layout.x_position(i))] = r * math::cos(b) * db;
+                        x[layout.height_rate(i)] = -r * math::sin(b) * db;
                         x[layout.bend_angle_rate(i)] = db;
                     }
                     x

@@ -71,11 +71,11 @@ impl Real for f64 {
     }
     #[inline]
     fn sin(self) -> Self {
-        f64::sin(self)
+        crate::trig::sin_cos(self).0
     }
     #[inline]
     fn cos(self) -> Self {
-        f64::cos(self)
+        crate::trig::sin_cos(self).1
     }
     #[inline]
     fn sqrt(self) -> Self {
@@ -251,12 +251,12 @@ impl<const W: usize> Real for Dual<W> {
     }
     #[inline]
     fn sin(self) -> Self {
-        let (s, c) = self.v.sin_cos();
+        let (s, c) = crate::trig::sin_cos(self.v);
         self.chain(s, c)
     }
     #[inline]
     fn cos(self) -> Self {
-        let (s, c) = self.v.sin_cos();
+        let (s, c) = crate::trig::sin_cos(self.v);
         self.chain(c, -s)
     }
     #[inline]
@@ -271,6 +271,8 @@ mod tests {
     use super::*;
 
     #[test]
+    // The expected values from std's functions: an independent implementation.
+    #[allow(clippy::disallowed_methods)]
     fn dual_derivatives_match_calculus() {
         let x = Dual::<2>::seeded(0.7, 0);
         let y = Dual::<2>::seeded(1.3, 1);

@@ -238,7 +238,8 @@ impl SpineModel {
 }
 
 /// Re-solve the QP on the active set found by the interior-point solver: bounds within 1e-7
-/// of active are fixed, the rest is the least-norm solution of the equalities. Returns `None`
+/// of active are fixed, the rest is the least-norm solution of the equalities
+/// ([`least_norm_solution`]). Returns `None`
 /// when the polished point leaves the bounds (then the solver's point is kept).
 fn polish(g_mat: &DMatrix<f64>, weight: &DVector<f64>, t: &[f64], t_min: f64, t_max: &[f64]) -> Option<Vec<f64>> {
     let nc = t.len();
@@ -264,8 +265,7 @@ fn polish(g_mat: &DMatrix<f64>, weight: &DVector<f64>, t: &[f64], t_min: f64, t_
     let mut out: Vec<f64> = fixed.iter().map(|f| f.unwrap_or(0.0)).collect();
     if !free.is_empty() {
         let g_free = DMatrix::from_fn(g_mat.nrows(), free.len(), |r, j| g_mat[(r, free[j])]);
-        let pinv = g_free.pseudo_inverse(1e-12).ok()?;
-        let t_free = pinv * &rhs;
+        let t_free = least_norm_solution(&g_free, &rhs)?;
         for (j, &c) in free.iter().enumerate() {
             out[c] = t_free[j];
         }
@@ -274,4 +274,88 @@ fn polish(g_mat: &DMatrix<f64>, weight: &DVector<f64>, t: &[f64], t_min: f64, t_
     let residual = (g_mat * DVector::from_column_slice(&out) - weight).amax();
     let qp_residual = (g_mat * DVector::from_column_slice(t) - weight).amax();
     (ok_bounds && residual <= qp_residual.max(1e-12)).then_some(out)
+}
+
+/// The least-norm least-squares solution of `a t = b`, by Householder QR: `None` when `a` is
+/// rank-deficient (a diagonal entry of R at or below 1e-12 of the largest).
+///
+/// Why not nalgebra's `pseudo_inverse`: its SVD calls the platform libm's `hypot`, whose
+/// results depend on the glibc version (see [`crate::math`]); Householder reflections need
+/// only square roots and IEEE arithmetic. On a full-rank `a` the two are the same solution,
+/// to rounding.
+pub(crate) fn least_norm_solution(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    let full_rank = |r: &DMatrix<f64>| {
+        let diag = r.diagonal().map(f64::abs);
+        let largest = diag.max();
+        largest > 0.0 && diag.iter().all(|&d| d > 1e-12 * largest)
+    };
+    if a.ncols() >= a.nrows() {
+        // Underdetermined or square: a = Rᵀ Qᵀ from the QR of aᵀ, so t = Q R⁻ᵀ b is the
+        // solution in the row space of a, the least-norm one.
+        let qr = a.transpose().qr();
+        let r = qr.r();
+        if !full_rank(&r) {
+            return None;
+        }
+        let y = r.transpose().solve_lower_triangular(b)?;
+        Some(qr.q() * y)
+    } else {
+        // Overdetermined: the least-squares solution R⁻¹ Qᵀ b.
+        let qr = a.clone().qr();
+        let r = qr.r();
+        if !full_rank(&r) {
+            return None;
+        }
+        r.solve_upper_triangular(&(qr.q().transpose() * b))
+    }
+}
+
+#[cfg(test)]
+mod least_norm_tests {
+    use super::*;
+
+    /// A deterministic matrix with entries in (−1, 1).
+    fn matrix(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
+        let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        DMatrix::from_fn(rows, cols, |_, _| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        })
+    }
+
+    #[test]
+    fn the_qr_solution_is_the_pseudo_inverse_one_on_full_rank_systems() {
+        for (rows, cols, seed) in [(6, 16, 1), (3, 4, 2), (12, 32, 3), (5, 5, 4), (9, 4, 5)] {
+            let a = matrix(rows, cols, seed);
+            let b = matrix(rows, 1, seed + 100).column(0).into_owned();
+            let t = least_norm_solution(&a, &b).expect("full rank");
+            let reference = a.clone().pseudo_inverse(1e-12).unwrap() * &b;
+            let err = (&t - &reference).amax() / reference.amax();
+            assert!(err < 1e-12, "{rows}x{cols}: {err:e}");
+        }
+    }
+
+    #[test]
+    fn an_underdetermined_solution_solves_the_system_with_the_least_norm() {
+        let a = matrix(6, 16, 7);
+        let b = matrix(6, 1, 8).column(0).into_owned();
+        let t = least_norm_solution(&a, &b).unwrap();
+        assert!((&a * &t - &b).amax() < 1e-13);
+        // Any other solution t + z (z in the null space) is longer: t is orthogonal to it.
+        let z = matrix(16, 1, 9).column(0).into_owned();
+        let z_null = &z - a.transpose() * least_norm_solution(&(&a * a.transpose()), &(&a * &z)).unwrap();
+        assert!((&a * &z_null).amax() < 1e-12);
+        assert!(t.dot(&z_null).abs() < 1e-12 * t.norm() * z_null.norm());
+    }
+
+    #[test]
+    fn a_rank_deficient_system_is_refused() {
+        let mut a = matrix(4, 8, 10);
+        let row = a.row(0).into_owned();
+        a.set_row(3, &(row * 2.0));
+        assert!(least_norm_solution(&a, &DVector::from_element(4, 1.0)).is_none());
+        assert!(least_norm_solution(&DMatrix::zeros(3, 5), &DVector::from_element(3, 1.0)).is_none());
+    }
 }

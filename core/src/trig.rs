@@ -6,8 +6,10 @@
 //! (no FMA, no table, no branch on the value but the quadrant), so it gives the same bits on
 //! every platform and is evaluated lane by lane in SIMD registers with the same results
 //! ([`sin_cos_x4`], for the kernel's four-environment lanes). Accuracy: within 2 ulp of the correctly rounded value for |x| ≤ 2^19 (tested
-//! against std); larger or non-finite angles go to std (they never occur in a valid state,
-//! but must still give a finite sine, or NaN for NaN).
+//! against std); larger or non-finite angles go to the `libm` crate, a pure-Rust port of
+//! musl's (they never occur in a valid state, but must still give a finite sine, or NaN for
+//! NaN, and the same one on every machine: the platform libm's sine rounds differently from
+//! one CPU to the next, see [`crate::math`]).
 
 use crate::lanes::{F64x4, LANES, Lane, lanes};
 
@@ -23,7 +25,7 @@ const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 /// integer (ties to even) with two additions: no `round` call, which is a libm call on the
 /// baseline x86-64 target.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
-/// Above this magnitude the three-part reduction is no longer exact enough; std takes over.
+/// Above this magnitude the three-part reduction is no longer exact enough; `libm` takes over.
 const REDUCTION_LIMIT: f64 = 524_288.0;
 
 /// Taylor coefficients (−1)^k / (2k+1)! of sin r / r in r², from k = 1; the first omitted
@@ -53,10 +55,10 @@ const COS_COEFFS: [f64; 7] = [
 /// `(sin x, cos x)`.
 #[inline]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    // Written so that NaN takes the std path too.
+    // Written so that NaN takes the fallback too.
     let reducible = x.abs() <= REDUCTION_LIMIT;
     if !reducible {
-        return (x.sin(), x.cos());
+        return (libm::sin(x), libm::cos(x));
     }
     let (k, s, c) = reduced(x);
     let k = k - ROUND_MAGIC;
@@ -141,6 +143,8 @@ mod tests {
     }
 
     #[test]
+    // std's functions as the independent reference.
+    #[allow(clippy::disallowed_methods)]
     fn sine_and_cosine_are_within_two_ulp_of_std_on_a_dense_grid() {
         let mut worst: f64 = 0.0;
         for i in -400_000..=400_000 {
@@ -152,8 +156,11 @@ mod tests {
     }
 
     #[test]
-    fn large_and_non_finite_angles_fall_back_to_std() {
-        assert_eq!(sin_cos(1e6), (1e6f64.sin(), 1e6f64.cos()));
+    #[allow(clippy::disallowed_methods)]
+    fn large_and_non_finite_angles_fall_back_to_the_portable_libm() {
+        assert_eq!(sin_cos(1e6), (libm::sin(1e6), libm::cos(1e6)));
+        // Still sine and cosine: within an ulp of std's (a different implementation).
+        assert!(ulps(sin_cos(1e6).0, 1e6f64.sin()) <= 1.0 && ulps(sin_cos(-1e300).1, (-1e300f64).cos()) <= 1.0);
         let (s, c) = sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
         let (s, c) = sin_cos(f64::INFINITY);

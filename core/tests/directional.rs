@@ -9,11 +9,11 @@ fn check(params: SpineParams) {
     let mut x = model.rest_state();
     // A moving, slightly displaced pose, with every cable taut.
     for (i, v) in x.iter_mut().enumerate() {
-        *v += 1e-3 * ((i as f64) * 0.7).sin();
+        *v += 1e-3 * ultraspine_core::math::sin((i as f64) * 0.7);
     }
     let u: Vec<f64> = model.params().nominal_rest_lengths().iter().map(|r| 0.95 * r).collect();
-    let dx: Vec<f64> = (0..ns).map(|i| ((i as f64) * 1.3).cos()).collect();
-    let du: Vec<f64> = (0..nc).map(|j| ((j as f64) * 0.4).sin()).collect();
+    let dx: Vec<f64> = (0..ns).map(|i| ultraspine_core::math::cos((i as f64) * 1.3)).collect();
+    let du: Vec<f64> = (0..nc).map(|j| ultraspine_core::math::sin((j as f64) * 0.4)).collect();
     let all = TangentOutputs {
         tensions: true,
         cable_lengths: true,

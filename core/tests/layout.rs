@@ -199,6 +199,8 @@ fn rates_are_the_derivatives_of_their_coordinates() {
 }
 
 #[test]
+// std's sine and cosine as the independent check of the reference's arc.
+#[allow(clippy::disallowed_methods)]
 fn rest_pose_and_reference_read_through_the_layout() {
     for m in spines() {
         let l = m.layout();

@@ -22,7 +22,7 @@ fn kicked(model: &SpineModel, kick: f64) -> (Vec<f64>, Vec<f64>) {
     for b in 0..model.n_bodies() {
         for i in 0..d {
             // Deterministic, non-symmetric kick on every velocity.
-            x[2 * d * b + d + i] = kick * (((b * d + i) as f64 * 1.7).sin());
+            x[2 * d * b + d + i] = kick * ultraspine_core::math::sin((b * d + i) as f64 * 1.7);
         }
     }
     (x, s.rest_lengths)

@@ -242,7 +242,7 @@ fn time_label(time: f64, control_period: f64) -> String {
     let decimals = if period_ms >= 1.0 {
         0
     } else {
-        (-period_ms.log10()).ceil().clamp(0.0, 3.0) as usize
+        (-ultraspine_core::math::log10(period_ms)).ceil().clamp(0.0, 3.0) as usize
     };
     format!("t = {:.*} ms", decimals, time * 1e3)
 }

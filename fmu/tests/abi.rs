@@ -18,7 +18,7 @@ fn input_at(m: ModelId, k: usize, legacy: bool) -> Vec<f64> {
     };
     base.iter()
         .enumerate()
-        .map(|(j, r)| r * (1.0 - 0.05 * ((k as f64) * 0.3 + j as f64).sin().abs()))
+        .map(|(j, r)| r * (1.0 - 0.05 * ultraspine_core::math::sin((k as f64) * 0.3 + j as f64).abs()))
         .collect()
 }
 
@@ -246,7 +246,7 @@ fn directional_derivatives_match_central_differences() {
         // A generic point: displaced pose, moving, stretched cables.
         let mut x0 = m.start_state();
         for (i, x) in x0.iter_mut().enumerate() {
-            *x += 1e-3 * ((i as f64) * 0.7).sin();
+            *x += 1e-3 * ultraspine_core::math::sin((i as f64) * 0.7);
         }
         let init_vrs: Vec<u32> = (0..ns).map(|i| VariableId::InitialState(i).vr()).collect();
         assert_eq!(f.set_f64(&init_vrs, &x0), 0, "{:?}", f.messages());
@@ -286,7 +286,9 @@ fn directional_derivatives_match_central_differences() {
             }
         }
         // Adjoint: Jᵀ w for a random-ish w.
-        let w: Vec<f64> = (0..unknowns.len()).map(|r| ((r as f64) * 1.3).cos()).collect();
+        let w: Vec<f64> = (0..unknowns.len())
+            .map(|r| ultraspine_core::math::cos((r as f64) * 1.3))
+            .collect();
         let adj = f.adjoint(&unknowns, &knowns, &w);
         for c in 0..knowns.len() {
             let expect: f64 = (0..unknowns.len()).map(|r| jac[r][c] * w[r]).sum();

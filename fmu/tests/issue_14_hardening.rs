@@ -23,7 +23,7 @@ fn input_at(m: ModelId, k: usize) -> Vec<f64> {
     m.start_rest_lengths()
         .iter()
         .enumerate()
-        .map(|(j, r)| r * (1.0 - 0.03 * ((k as f64) * 0.7 + j as f64).sin().abs()))
+        .map(|(j, r)| r * (1.0 - 0.03 * ultraspine_core::math::sin((k as f64) * 0.7 + j as f64).abs()))
         .collect()
 }
 

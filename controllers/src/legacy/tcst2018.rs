@@ -23,7 +23,7 @@
 //! shadow state (§2.4); this policy's linearisation and shadow are noise-free.
 
 use nalgebra::{DMatrix, DVector};
-use ultraspine_core::{ModelKind, SpineModel, SpineParams, Task};
+use ultraspine_core::{ModelKind, SpineModel, SpineParams, Task, math};
 
 use crate::error::ControlError;
 use crate::policy::{Action, Diagnostics, Observation, SolveStatus, elapsed};
@@ -56,7 +56,7 @@ fn pinv_statics(x: f64, z: f64, theta: f64) -> Vec<f64> {
         (HALF_WIDTH, -HALF_HEIGHT),
         (0.0, HALF_HEIGHT),
     ];
-    let (s, c) = theta.sin_cos();
+    let (s, c) = math::sin_cos(theta);
     // Nodes n1..n4 (fixed vertebra) and n5..n8 (moving), 1-based as in the original.
     let mut nx = [0.0; 9];
     let mut nz = [0.0; 9];
@@ -74,7 +74,7 @@ fn pinv_statics(x: f64, z: f64, theta: f64) -> Vec<f64> {
     for (k, &(lo, up)) in cables.iter().enumerate() {
         let dx = nx[lo] - nx[up];
         let dz = nz[lo] - nz[up];
-        len[k] = dx.hypot(dz);
+        len[k] = math::hypot(dx, dz);
         a[(0, k)] = -dx;
         a[(1, k)] = dx;
         a[(2, k)] = -dz;

@@ -1,16 +1,24 @@
 """Static checks of the packaged FMUs: fmpy validation, capability flags as each version
-spells them, archive layout, the exported symbol set, and the glibc floor."""
+spells them, archive layout, the exported symbol set, the glibc floor, and no call of the
+platform libm from the product's code."""
 
+import importlib.util
 import os
 import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
+from pathlib import Path
 
 import pytest
 from fmpy.validation import validate_fmu
 from fmu_helpers import CASES, fmu_path
+
+ROOT = Path(__file__).resolve().parents[3]
+_spec = importlib.util.spec_from_file_location("portable_math", ROOT / "tests" / "portable_math.py")
+portable_math = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(portable_math)
 
 FMI2_FUNCTIONS = """
 fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
@@ -155,3 +163,20 @@ def test_glibc_floor_and_needed_libraries(tmp_path, version, model, record_prope
     # against 2.17 names them) and, in a native build, libgcc_s; nothing else.
     glibc = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "ld-linux-x86-64.so.2"}
     assert needed <= glibc | {"libgcc_s.so.1"}, needed
+
+
+# The elementary libm functions clarabel's exponential and power cones need (log, exp, pow):
+# the FMU never builds those cones, and its own code computes with ultraspine_core::math.
+CLARABEL_CONES_LIBM = {"log", "exp", "pow"}
+
+
+@pytest.mark.parametrize("version,model", CASES)
+def test_the_binary_imports_no_platform_libm_function_the_product_could_call(tmp_path, version, model):
+    """glibc's sine, exponential and logarithm round differently from one CPU (and glibc) to
+    the next (core/src/math.rs): the FMU computes with the portable ones. The packaged binary
+    is stripped, so this checks what it imports: nothing but the functions of clarabel's cones
+    (the extension's test, env/tests/test_portable_math.py, names every caller of those in the
+    same core and clarabel code)."""
+    lib = _binary(tmp_path, version, model)
+    imported = portable_math.imported_elementary(lib)
+    assert imported <= CLARABEL_CONES_LIBM, imported - CLARABEL_CONES_LIBM
