@@ -13,7 +13,7 @@ export CARGO_TERM_COLOR ?= never
 PYTEST_WORKERS ?= 2
 PYTEST := $(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadfile --durations=8
 
-.PHONY: all demo test test-fast lint lint-rust lint-python test-rust bench venv venv-test fmu clean
+.PHONY: all demo test test-fast lint lint-rust lint-python test-rust test-rust-build bench venv venv-test fmu clean
 
 all: test
 
@@ -54,7 +54,7 @@ lint-rust:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace
 
 # ruff (lint and format) on every Python file; the extension's stubs against the built module.
-PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples
+PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples tests/portable_math.py
 lint-python: venv-test env-develop
 	$(VENV)/bin/ruff check --config env/pyproject.toml $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check --config env/pyproject.toml $(PY_SOURCES)
@@ -69,21 +69,32 @@ lint-python: venv-test env-develop
 RUST_TEST := $(CARGO) test --workspace --profile optimized
 test-rust:
 	$(RUST_TEST)
+test-rust-build:
+	$(RUST_TEST) --no-run
 
 # Component fragments (FMUs, controllers, ...) add their targets and test steps.
 -include $(sort $(wildcard mk/*.mk))
 
-# `make test`: the Rust gates and tests first, with the virtualenv's install (mostly download
-# and unpacking; torch alone is ~3 GB) running beside them in the background, then the Python
-# gates and suites. The install's output is shown when it ends, and either failure fails the
-# target.
+# `make test`, in three phases, each running two things at once so that neither core idles:
+# 1. the Rust gates and the optimized test build, beside the virtualenv's install (mostly
+#    download and unpacking; torch alone is ~3 GB);
+# 2. the Rust tests and the heavy ones, beside the builds the Python suites need that do not
+#    share the test build's cargo lock ($(EXTRA_TEST_BUILDS): the FMUs, a release build);
+# 3. the Python gates and suites.
+# A background job's output is shown when it ends, and any failure fails the target.
+# XTASK_BIN: the packager binary the test build linked (xtask/tests/cli.rs), see mk/fmu.mk.
+TEST_MAKE = $(MAKE) XTASK_BIN=$(abspath target/optimized/xtask)
 test:
 	@mkdir -p $(OUT)
 	$(MAKE) venv-test > $(OUT)/venv-install.log 2>&1 & venv=$$!; \
-	$(MAKE) lint-rust test-rust $(EXTRA_RUST_TESTS); rust=$$?; \
+	$(MAKE) lint-rust test-rust-build; rust=$$?; \
 	wait $$venv; installed=$$?; echo "--- make venv-test:"; cat $(OUT)/venv-install.log; \
 	test $$rust -eq 0 && test $$installed -eq 0
-	$(MAKE) lint-python $(EXTRA_TESTS)
+	$(TEST_MAKE) $(EXTRA_TEST_BUILDS) > $(OUT)/test-builds.log 2>&1 & builds=$$!; \
+	$(MAKE) test-rust $(EXTRA_RUST_TESTS); rust=$$?; \
+	wait $$builds; built=$$?; echo "--- make $(EXTRA_TEST_BUILDS):"; cat $(OUT)/test-builds.log; \
+	test $$rust -eq 0 && test $$built -eq 0
+	$(TEST_MAKE) lint-python $(EXTRA_TESTS)
 
 # The quick tier: the Rust tests and every Python test not marked `slow` (Ray, RLlib,
 # training, subprocess batteries), with the build done: a few minutes on 2 cores.

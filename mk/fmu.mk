@@ -23,7 +23,14 @@
 FMU_GLIBC ?= 2.17
 # The packager runs in the `optimized` profile: its dependencies (the core, nalgebra, clarabel)
 # are then the same build the extension module and the heavy tests use, not a third one.
-XTASK := $(CARGO) run --profile optimized -p xtask --
+#
+# XTASK_BIN (set by `make test`): run that packager binary instead, the one the workspace's
+# test build linked (xtask/tests/cli.rs). `cargo run -p xtask` alone resolves the
+# dependencies' features for xtask only (the test build adds the dev-dependencies' and the
+# extension's), so it compiled nalgebra, clarabel and the core again: 39 s of a fresh
+# `make test`.
+XTASK_BIN ?=
+XTASK := $(if $(XTASK_BIN),$(XTASK_BIN),$(CARGO) run --profile optimized -p xtask --)
 ZIGLANG_VERSION := 0.17.1
 CARGO_ZIGBUILD_VERSION := 0.24.1
 
@@ -59,8 +66,9 @@ bench-fmu: fmu venv-test
 	$(CARGO) build --release -p xtask
 	$(PY) fmu/bench/bench_fmu.py
 
-# Hooks of the root Makefile: `make test` runs the pytest FMU suite (the Rust FMU tests run
-# in `cargo test`), `make bench` the FMU bench.
+# Hooks of the root Makefile: `make test` packages the FMUs beside the Rust tests and runs
+# the pytest FMU suite (the Rust FMU tests run in `cargo test`), `make bench` the FMU bench.
+EXTRA_TEST_BUILDS += fmu
 EXTRA_TESTS += test-fmu-python
 EXTRA_FAST_TESTS += test-fmu-python-fast
 EXTRA_BENCHES += bench-fmu
