@@ -80,7 +80,9 @@ def _fma_cpu() -> bool:
     return {"fma", "avx2"} <= flags
 
 
-@pytest.mark.parametrize("task", ["bend2d", pytest.param("bend3d", marks=pytest.mark.slow)])
+# A subprocess with ten-seed evaluations: the slow tier (`make test` runs it, `make test-fast` not).
+@pytest.mark.slow
+@pytest.mark.parametrize("task", ["bend2d", "bend3d"])
 def test_shipped_results_come_out_the_same_without_the_cpus_fma(task):
     result = json.loads((POLICIES / task / "result.json").read_text())
     env = dict(os.environ, GLIBC_TUNABLES=WITHOUT_FMA)
