@@ -5,7 +5,7 @@ code (tests/portable_math.py lists every call and the few that may stay). And th
 results come out exactly in a process where glibc runs its SSE2 variants instead of the FMA
 ones (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA``, what a CPU without FMA runs): before
 the product stopped calling the platform libm, bend2d's smoothing-MPC row moved by 1e-14
-there, and its final error from 2.4e-14 to 1.8e-9 m.
+there, and its final error from the shipped 1.8e-9 m to 2.4e-14 m.
 """
 
 import hashlib
