@@ -54,7 +54,7 @@ lint-rust:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace
 
 # ruff (lint and format) on every Python file; the extension's stubs against the built module.
-PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples tests/portable_math.py
+PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples tests/portable_math.py tests/glibc_variants.py
 lint-python: venv-test env-develop
 	$(VENV)/bin/ruff check --config env/pyproject.toml $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check --config env/pyproject.toml $(PY_SOURCES)

@@ -102,14 +102,20 @@ def reason_allowed(caller: str) -> str | None:
     return None
 
 
-def disallowed_callers(path: Path) -> dict[str, set[str]]:
-    """The calls :func:`libm_callers` finds that :data:`ALLOWED` does not explain."""
+def disallowed(callers: dict[str, set[str]]) -> dict[str, set[str]]:
+    """The calls of ``callers`` (:func:`libm_callers`' result) that :data:`ALLOWED` does not
+    explain."""
     out = {}
-    for name, callers in libm_callers(path).items():
-        bad = {c for c in callers if reason_allowed(c) is None}
+    for name, found in callers.items():
+        bad = {c for c in found if reason_allowed(c) is None}
         if bad:
             out[name] = bad
     return out
+
+
+def disallowed_callers(path: Path) -> dict[str, set[str]]:
+    """The calls :func:`libm_callers` finds in ``path`` that :data:`ALLOWED` does not explain."""
+    return disallowed(libm_callers(path))
 
 
 if __name__ == "__main__":

@@ -3,10 +3,10 @@
 //!
 //! Why not std's: `f64::sin`, `cos`, `exp`, `ln`, `hypot` and the rest call the platform's
 //! libm, and glibc picks its implementation when the library loads, by CPU. Its FMA variants
-//! round differently from the SSE2 ones: on one Debian 12 machine (glibc 2.36), of 2 M random
-//! arguments, 1 529 sines, 1 229 cosines, 1 395 exponentials and 221 logarithms changed when
-//! the FMA variants were masked (`GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA`, what a CPU
-//! without FMA runs), and the shipped closed-loop results changed with them. Other glibc
+//! round differently from the SSE2 ones: about one sine, cosine, exponential or power in a
+//! thousand changes when the FMA variants are masked (`GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA`,
+//! what a CPU without FMA runs; `python tests/glibc_variants.py` counts them on the machine at
+//! hand), and the shipped closed-loop results changed with them. Other glibc
 //! versions, musl, macOS and Windows differ again. So the product's own code calls these:
 //! sine and cosine in plain IEEE arithmetic ([`sin_cos`], the kernel's own), everything else
 //! from the `libm` crate, a pure-Rust port of musl's, compiled into the binary like the rest

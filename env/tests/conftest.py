@@ -2,9 +2,14 @@ import importlib
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+# The repository's own test helpers (tests/portable_math.py: the libm-call scanner), shared
+# by the env and FMU suites.
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
 
 import pytest  # noqa: E402
 import ultraspine  # noqa: E402, F401

@@ -9,7 +9,6 @@ there, and its final error from the shipped 1.8e-9 m to 2.4e-14 m.
 """
 
 import hashlib
-import importlib.util
 import json
 import math
 import os
@@ -17,18 +16,23 @@ import subprocess
 import sys
 from pathlib import Path
 
+import glibc_variants  # the repository's tests/ (conftest.py puts them on the path)
+import portable_math
 import pytest
 import ultraspine._core as core
-from ultraspine.evaluation import NOISY_EPISODES, NOISY_SEED, RESULT_BASELINES
+from ultraspine.evaluation import (
+    NOISY_EPISODES,
+    NOISY_SEED,
+    RESULT_BASELINES,
+    SHIPPED_POLICIES,
+    shipped_folder,
+    shipped_model,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 POLICIES = ROOT / "env" / "policies"
 # glibc ≥ 2.33 spells the hardware capabilities this way (2.26-2.32: AVX2_Usable, FMA_Usable).
 WITHOUT_FMA = "glibc.cpu.hwcaps=-AVX2,-FMA"
-
-_spec = importlib.util.spec_from_file_location("portable_math", ROOT / "tests" / "portable_math.py")
-portable_math = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(portable_math)
 
 
 def test_the_scan_finds_a_libm_call_and_names_its_caller(tmp_path):
@@ -41,26 +45,37 @@ def test_the_scan_finds_a_libm_call_and_names_its_caller(tmp_path):
     assert portable_math.disallowed_callers(lib) == {"sin": {"spin"}, "log": {"spin"}}
 
 
+def test_the_platform_libm_gives_other_results_without_the_cpus_fma():
+    """The premise (tests/glibc_variants.py): on a CPU with FMA, glibc's masked variants change
+    some results of each of sine, cosine, exponential and power."""
+    if not _fma_cpu():
+        pytest.skip("no FMA on this CPU: both runs take the same variants")
+    counts = glibc_variants.count_differences(200_000)
+    assert all(counts[name] > 0 for name in ("sin", "cos", "exp", "pow")), counts
+
+
 def test_the_extension_calls_the_platform_libm_only_where_allowed():
     """Every libm call left in the extension is one tests/portable_math.py explains (clarabel's
     non-symmetric cones, the legacy tcst2018 model's nalgebra calls), and the kernel,
     the noise, the references and the inverse statics make none."""
-    lib = Path(core.__file__)
-    assert portable_math.disallowed_callers(lib) == {}
-    callers = {c for cs in portable_math.libm_callers(lib).values() for c in cs}
-    assert not [c for c in callers if "ultraspine" in c], callers
+    callers = portable_math.libm_callers(Path(core.__file__))  # one disassembly, about 2 s
+    assert portable_math.disallowed(callers) == {}
+    every = {c for cs in callers.values() for c in cs}
+    assert not [c for c in every if "ultraspine" in c], every
 
 
-# Rows of a task's result.json, evaluated in the child: the learned policy and the named
-# baselines without noise, and the policy and the feedforward over the ten noisy seeds.
+# Rows of a task's result.json files, evaluated in the child: each shipped learned policy
+# (argument ALGO=MODEL) and the named baselines without noise, and the policies and the
+# feedforward over the ten noisy seeds.
 _CHILD = """
 import json, math, sys
 from ultraspine.evaluation import NOISY_EPISODES, NOISY_SEED, evaluate
-task, model, *baselines = sys.argv[1:]
-specs = {"policy": f"sb3:{model}", **{b: b for b in baselines}}
+task, models, *baselines = sys.argv[1:]
+specs = {algo: f"sb3:{path}" for algo, path in (m.split("=", 1) for m in models.split(","))}
+specs.update({b: b for b in baselines})
 out = {name: evaluate(spec, task) for name, spec in specs.items()}
-out["noise"] = {name: evaluate(specs.get(name, name), task, NOISY_EPISODES, NOISY_SEED, noise=True)
-                for name in ("policy", "feedforward")}
+out["noise"] = {name: evaluate(spec, task, NOISY_EPISODES, NOISY_SEED, noise=True)
+                for name, spec in specs.items() if name not in baselines or name == "feedforward"}
 # The platform's own sine in this process, to show which glibc variant ran.
 out["glibc_sin"] = [math.sin(1e-3 * i).hex() for i in range(20000)]
 print(json.dumps(out))
@@ -82,13 +97,16 @@ def _fma_cpu() -> bool:
 
 # A subprocess with ten-seed evaluations: the slow tier (`make test` runs it, `make test-fast` not).
 @pytest.mark.slow
-@pytest.mark.parametrize("task", ["bend2d", "bend3d"])
+@pytest.mark.parametrize("task", list(SHIPPED_POLICIES))
 def test_shipped_results_come_out_the_same_without_the_cpus_fma(task):
-    result = json.loads((POLICIES / task / "result.json").read_text())
+    results = {
+        algo: json.loads((shipped_folder(task, algo, POLICIES) / "result.json").read_text())
+        for algo in SHIPPED_POLICIES[task]
+    }
     env = dict(os.environ, GLIBC_TUNABLES=WITHOUT_FMA)
-    model = POLICIES / task / f"ppo_{task}.zip"
+    models = ",".join(f"{algo}={shipped_model(task, algo, POLICIES)}" for algo in results)
     out = subprocess.run(
-        [sys.executable, "-c", _CHILD, task, str(model), *ROWS[task]],
+        [sys.executable, "-c", _CHILD, task, models, *ROWS[task]],
         capture_output=True,
         text=True,
         env=env,
@@ -99,8 +117,10 @@ def test_shipped_results_come_out_the_same_without_the_cpus_fma(task):
         # The tunable took effect: glibc's own sine differs from this process's somewhere.
         here = _glibc_sin_digest(math.sin(1e-3 * i).hex() for i in range(20000))
         assert here != _glibc_sin_digest(got["glibc_sin"]), "GLIBC_TUNABLES did not switch glibc's variants"
-    for name in ("policy", *ROWS[task]):
-        assert got[name] == result[name], name
-    assert result["noise"]["episodes"] == NOISY_EPISODES and result["noise"]["seed"] == NOISY_SEED
-    for name in ("policy", "feedforward"):
-        assert got["noise"][name] == result["noise"][name], name
+    for algo, result in results.items():
+        assert got[algo] == result["policy"], algo
+        for name in ROWS[task]:
+            assert got[name] == result[name], name
+        assert result["noise"]["episodes"] == NOISY_EPISODES and result["noise"]["seed"] == NOISY_SEED
+        assert got["noise"][algo] == result["noise"]["policy"], algo
+        assert got["noise"]["feedforward"] == result["noise"]["feedforward"]

@@ -59,12 +59,12 @@ import math
 import os
 import sys
 import time
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
-import tomllib
 
 from . import _core
 from .bench import (

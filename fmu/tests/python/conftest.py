@@ -1,6 +1,13 @@
 """pytest configuration of the FMU tests (run `make fmu` first; `make test-fmu` does)."""
 
+import sys
+from pathlib import Path
+
 import fmu_helpers
+
+# The repository's own test helpers (tests/portable_math.py: the libm-call scanner), shared
+# by the env and FMU suites.
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "tests"))
 
 
 def pytest_sessionfinish(session, exitstatus):

@@ -2,23 +2,17 @@
 spells them, archive layout, the exported symbol set, the glibc floor, and no call of the
 platform libm from the product's code."""
 
-import importlib.util
 import os
 import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
 import zipfile
-from pathlib import Path
 
+import portable_math  # the repository's tests/ (conftest.py puts it on the path)
 import pytest
 from fmpy.validation import validate_fmu
 from fmu_helpers import CASES, fmu_path
-
-ROOT = Path(__file__).resolve().parents[3]
-_spec = importlib.util.spec_from_file_location("portable_math", ROOT / "tests" / "portable_math.py")
-portable_math = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(portable_math)
 
 FMI2_FUNCTIONS = """
 fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
