@@ -18,9 +18,14 @@ $(PD_PLUGIN): plugin/examples/pd_policy.c plugin/include/ultraspine_policy.h
 	mkdir -p $(dir $@)
 	cc -shared -fPIC -O2 -std=c99 -I plugin/include plugin/examples/pd_policy.c -o $@
 
+# The shipped learned policies of each task (ultraspine.evaluation.SHIPPED_POLICIES;
+# env/tests/test_shipped_policies.py checks that this list and the robustness sweep's are whole).
+LEARNED_bend2d := --policy sb3:env/policies/bend2d/ppo_bend2d.zip --policy sb3:env/policies/bend2d/sac/sac_bend2d.zip
+LEARNED_bend3d := --policy sb3:env/policies/bend3d/ppo_bend3d.zip --policy sb3:env/policies/bend3d/sac/sac_bend3d.zip
+
 bench-demo: env-develop $(PD_PLUGIN)
-	$(BENCH) --task bend2d $(BUILTIN_POLICIES) --policy sb3:env/policies/bend2d/ppo_bend2d.zip --out $(OUT)
-	$(BENCH) --task bend3d $(BUILTIN_POLICIES) --policy sb3:env/policies/bend3d/ppo_bend3d.zip --out $(OUT)
+	$(BENCH) --task bend2d $(BUILTIN_POLICIES) $(LEARNED_bend2d) --out $(OUT)
+	$(BENCH) --task bend3d $(BUILTIN_POLICIES) $(LEARNED_bend3d) --out $(OUT)
 	$(BENCH) --task bend2d-paper $(BUILTIN_POLICIES) --out $(OUT)
 	$(BENCH) --task bend3d-paper $(BUILTIN_POLICIES) --out $(OUT)
 

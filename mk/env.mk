@@ -1,7 +1,7 @@
 # The Gymnasium environments (env/): the pyo3 extension built into .venv, its pytest suite,
 # its throughput bench and the shipped bend2d/bend3d policies. Included by the root Makefile.
 
-.PHONY: env-develop test-env bench-env train-bend2d train-bend3d
+.PHONY: env-develop test-env bench-env train-bend2d train-bend3d train-bend2d-sac train-bend3d-sac
 
 # maturin builds the `ultraspine` package (Rust extension + Python sources) into the venv.
 env-develop: venv
@@ -39,22 +39,34 @@ train-bend3d: env-develop venv-test
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --action-mode residual --timesteps 3000000 --seed 0 --out $(OUT)/bend3d-stage1
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend3d --action-mode residual --timesteps 1500000 --seed 1 --out env/policies/bend3d --resume $(OUT)/bend3d-stage1/ppo_bend3d.zip --learning-rate 1e-4
 
+# Reproduce env/policies/<task>/sac: SAC on the residual action mode (ultraspine.cli's
+# SAC_DEFAULTS: 4 native envs, one gradient step per vector step, 64-unit layers), torch on 1
+# thread, in two stages: 8e5 steps at lr 3e-4, seed 0, then 4e5 more at lr 1e-4, seed 1,
+# resumed with the replay buffer. Each stage checkpoints every 2e5 steps (OUT/...checkpoint/),
+# so an interrupted stage goes on with --resume from there. Wall times: result.json.
+SAC_STAGE1 = --algo sac --action-mode residual --timesteps 800000 --seed 0
+SAC_STAGE2 = --algo sac --action-mode residual --timesteps 400000 --seed 1 --learning-rate 1e-4 --no-replay-buffer
+train-bend2d-sac train-bend3d-sac: train-%-sac: env-develop venv-test
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train $(SAC_STAGE1) --task $* --out $(OUT)/sac-$*-stage1
+	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train $(SAC_STAGE2) --task $* --out env/policies/$*/sac \
+		--resume $(OUT)/sac-$*-stage1/sac_$*.zip --checkpoint-dir $(OUT)/sac-$*-stage2-checkpoint
+
 # Act time of the shipped learned policies on the Rust inference path against torch, same run.
 .PHONY: bench-inference
 bench-inference: env-develop venv-test
 	$(PY) env/bench/bench_inference.py --out $(OUT)/bench_inference.json
 EXTRA_BENCHES += bench-inference
 
-# Regenerates the evaluated part of every shipped result.json (the learned policy on the Rust
-# inference path, the baselines, the ratios; every number deterministic on any CPU) and the
+# Regenerates the evaluated part of every shipped result.json (each learned policy of
+# ultraspine.evaluation.SHIPPED_POLICIES on the Rust inference path, the baselines run once
+# per task, the ratios; every number deterministic on any CPU) and the
 # table of them in env/README.md; env/tests/test_shipped_policies.py checks both exactly.
 .PHONY: policy-results
 policy-results: env-develop venv-test
-	for t in bend2d bend3d; do OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine evaluate --model env/policies/$$t/ppo_$$t.zip \
-		--task $$t --write env/policies/$$t/result.json > /dev/null || exit 1; done
-	$(PY) -c "from ultraspine.evaluation import write_policy_table; write_policy_table('env/README.md', 'env/policies')"
+	OMP_NUM_THREADS=1 $(PY) -m ultraspine.evaluation --policies env/policies --readme env/README.md
 
-# The PPO recipe as an RL Baselines3 Zoo hyperparameter file (env/tests/test_zoo.py checks it).
+# The PPO and SAC recipes as RL Baselines3 Zoo hyperparameter files (env/tests/test_zoo.py checks them).
 .PHONY: zoo-hyperparams
 zoo-hyperparams: env-develop
-	$(PY) -c "from ultraspine.cli import zoo_hyperparams; open('env/hyperparams/ppo.yml', 'w').write(zoo_hyperparams())"
+	$(PY) -c "from ultraspine.cli import ZOO_ALGOS, zoo_hyperparams; \
+		[open(f'env/hyperparams/{a}.yml', 'w').write(zoo_hyperparams(a)) for a in ZOO_ALGOS]"

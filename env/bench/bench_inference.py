@@ -1,6 +1,6 @@
 """Act time of a learned policy on the Rust inference path against torch, in the same run.
 
-Runs the shipped PPO policies (or ``--model``) through the benchmark's episode runner
+Runs the shipped learned policies (PPO and SAC of each task) through the benchmark's episode runner
 (``ultraspine.bench``) with ``inference="rust"`` and ``inference="torch"``, alternating
 ``--repeats`` times so both see the same machine load, and reports the runner's mean and p95
 act times (the wall time of ``act`` around the policy, as in every benchmark row) and their
@@ -21,8 +21,7 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from ultraspine.bench import resolve, run_policy  # noqa: E402
-
-POLICIES = Path(__file__).resolve().parents[1] / "policies"
+from ultraspine.evaluation import shipped_model, shipped_policies  # noqa: E402
 
 
 def measure(spec: str, task: str, inference: str) -> tuple[float, float]:
@@ -41,8 +40,8 @@ def main() -> None:
 
     torch.set_num_threads(1)
     rows = []
-    for task in ("bend2d", "bend3d"):
-        spec = f"sb3:{POLICIES / task / f'ppo_{task}.zip'}"
+    for task, algo in shipped_policies():
+        spec = f"sb3:{shipped_model(task, algo)}"
         best = {"rust": (float("inf"), 0.0), "torch": (float("inf"), 0.0)}
         for _ in range(args.repeats):
             for inference in ("rust", "torch"):
@@ -52,6 +51,7 @@ def main() -> None:
         rows.append(
             {
                 "task": task,
+                "algo": algo,
                 "rust_mean_act_s": best["rust"][0],
                 "rust_p95_act_s": best["rust"][1],
                 "torch_mean_act_s": best["torch"][0],
@@ -59,11 +59,11 @@ def main() -> None:
                 "torch_over_rust": best["torch"][0] / best["rust"][0],
             }
         )
-    print("| task | Rust act (mean / p95) | torch act (mean / p95) | torch / Rust |")
-    print("|---|---|---|---|")
+    print("| task | policy | Rust act (mean / p95) | torch act (mean / p95) | torch / Rust |")
+    print("|---|---|---|---|---|")
     for r in rows:
         print(
-            f"| {r['task']} | {r['rust_mean_act_s'] * 1e6:.1f} / {r['rust_p95_act_s'] * 1e6:.1f} µs "
+            f"| {r['task']} | {r['algo'].upper()} | {r['rust_mean_act_s'] * 1e6:.1f} / {r['rust_p95_act_s'] * 1e6:.1f} µs "
             f"| {r['torch_mean_act_s'] * 1e6:.0f} / {r['torch_p95_act_s'] * 1e6:.0f} µs | {r['torch_over_rust']:.0f}× |"
         )
     out = Path(args.out)

@@ -2,9 +2,9 @@
 #   python -m rl_zoo3.train --algo ppo --env ultraspine/Bend2D-v0 --gym-packages ultraspine \
 #       --conf-file env/hyperparams/ppo.yml
 # Generated from ultraspine.cli (PPO_DEFAULTS and the recipe beside it) by `make zoo-hyperparams`;
-# env/tests/test_zoo.py checks it is current and that rl_zoo3 trains with it. What makes it
-# work where Zoo's generic PPO defaults learn worse than a zero action: 8 environments,
-# observations and rewards normalised (VecNormalize, statistics saved in
+# env/tests/test_zoo.py checks it is current and that rl_zoo3 trains with it.
+# What makes it work where Zoo's generic PPO defaults learn worse than a zero action: 8
+# environments, observations and rewards normalised (VecNormalize, statistics saved in
 # <run>/<env>/vecnormalize.pkl) and a small initial exploration noise (log_std_init = -1).
 # Zoo takes environment kwargs on its command line only; the shipped action modes are:
 #   ultraspine/Bend2D-v0: --env-kwargs action_mode:"'normalized'"

@@ -1,28 +1,45 @@
-"""The training recipe where outside tools use it: RL Baselines3 Zoo trains with the shipped
-hyperparameter file, and its output (model, normaliser in <run>/<env>/) is benchmarked with
+"""The training recipes where outside tools use them: RL Baselines3 Zoo trains with the shipped
+hyperparameter files, and its output (model, normaliser in <run>/<env>/) is benchmarked with
 its normaliser."""
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 from conftest import optional
-from ultraspine.cli import main, zoo_hyperparams
+from ultraspine.cli import SAC_TIMESTEPS, ZOO_ALGOS, main, zoo_hyperparams
 from ultraspine.policies import SB3Policy
 
-HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams" / "ppo.yml"
+HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams"
 
 
-def test_the_zoo_hyperparameter_file_is_the_recipe_ultraspine_train_uses():
-    """env/hyperparams/ppo.yml is `make zoo-hyperparams`' rendering of ultraspine.cli's values."""
-    assert HYPERPARAMS.read_text() == zoo_hyperparams()
+@pytest.mark.parametrize("algo", ZOO_ALGOS)
+def test_the_zoo_hyperparameter_file_is_the_recipe_ultraspine_train_uses(algo):
+    """env/hyperparams/<algo>.yml is `make zoo-hyperparams`' rendering of ultraspine.cli's values."""
+    assert (HYPERPARAMS / f"{algo}.yml").read_text() == zoo_hyperparams(algo)
+
+
+def test_the_sac_recipes_first_stage_is_the_one_mk_env_runs():
+    """The Zoo file's n_timesteps (SAC_TIMESTEPS) and `make train-<task>-sac`'s first stage."""
+    mk = (HYPERPARAMS.parents[1] / "mk" / "env.mk").read_text()
+    stage1 = re.search(r"^SAC_STAGE1 = .*--timesteps (\d+)", mk, re.MULTILINE)
+    assert stage1 and set(SAC_TIMESTEPS.values()) == {int(stage1.group(1))}
+
+
+def test_there_is_no_zoo_recipe_for_an_unshipped_algorithm():
+    with pytest.raises(ValueError, match="no shipped recipe for 'td3'"):
+        zoo_hyperparams("td3")
 
 
 @pytest.mark.slow
-def test_rl_zoo_trains_with_the_file_and_its_run_is_benchmarked_with_its_normaliser(tmp_path):
+@pytest.mark.parametrize("algo", ZOO_ALGOS)
+def test_rl_zoo_trains_with_the_file_and_its_run_is_benchmarked_with_its_normaliser(tmp_path, algo):
+    """A short Zoo run from the file (SAC's 4096 steps stay below its learning_starts: the file
+    is accepted, the run saved in Zoo's layout), benchmarked with the normaliser Zoo saved."""
     optional("rl_zoo3", reason="rl_zoo3 is installed by requirements/train.txt")
     logs = tmp_path / "logs"
     subprocess.run(
@@ -31,13 +48,13 @@ def test_rl_zoo_trains_with_the_file_and_its_run_is_benchmarked_with_its_normali
             "-m",
             "rl_zoo3.train",
             "--algo",
-            "ppo",
+            algo,
             "--env",
             "ultraspine/Bend2D-v0",
             "--gym-packages",
             "ultraspine",
             "--conf-file",
-            str(HYPERPARAMS),
+            str(HYPERPARAMS / f"{algo}.yml"),
             "-n",
             "4096",
             "-f",
@@ -54,7 +71,7 @@ def test_rl_zoo_trains_with_the_file_and_its_run_is_benchmarked_with_its_normali
         text=True,
         env={"OMP_NUM_THREADS": "1", **os.environ},
     )
-    run = logs / "ppo" / "ultraspine-Bend2D-v0_1"
+    run = logs / algo / "ultraspine-Bend2D-v0_1"
     model = run / "ultraspine-Bend2D-v0.zip"
     stats = run / "ultraspine-Bend2D-v0" / "vecnormalize.pkl"
     assert model.is_file() and stats.is_file()

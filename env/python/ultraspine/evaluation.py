@@ -33,6 +33,35 @@ RESULT_BASELINES = {
 }
 
 
+#: The shipped learned policies: task → algorithm → the folder under ``env/policies`` that holds
+#: the model ``<algo>_<task>.zip`` (its action mode recorded inside), ``vecnormalize.pkl``, the
+#: Rust-path export, ``monitor.csv``, ``learning_curve.png`` and ``result.json``; with the make
+#: target that trains it. Every list of shipped policies (the tables, the benches, the tests)
+#: is read from here.
+SHIPPED_POLICIES = {
+    "bend2d": {"ppo": ("bend2d", "train-bend2d"), "sac": ("bend2d/sac", "train-bend2d-sac")},
+    "bend3d": {"ppo": ("bend3d", "train-bend3d"), "sac": ("bend3d/sac", "train-bend3d-sac")},
+}
+
+#: ``env/policies`` of a source checkout.
+POLICIES_DIR = Path(__file__).resolve().parents[2] / "policies"
+
+
+def shipped_policies() -> list[tuple[str, str]]:
+    """Every shipped (task, algorithm), in table order."""
+    return [(task, algo) for task, algos in SHIPPED_POLICIES.items() for algo in algos]
+
+
+def shipped_folder(task: str, algo: str, policies: str | Path = POLICIES_DIR) -> Path:
+    """The folder of the shipped ``algo`` policy of ``task`` under ``policies``."""
+    return Path(policies) / SHIPPED_POLICIES[task][algo][0]
+
+
+def shipped_model(task: str, algo: str, policies: str | Path = POLICIES_DIR) -> Path:
+    """The model file of the shipped ``algo`` policy of ``task`` under ``policies``."""
+    return shipped_folder(task, algo, policies) / f"{algo}_{task}.zip"
+
+
 def evaluate(
     spec: str, task: str, episodes: int = 1, seed: int = 0, inference: str = "auto", noise: bool = False
 ) -> dict:
@@ -68,16 +97,36 @@ def _ratios(result: dict) -> dict:
     }
 
 
+def baseline_results(task: str, episodes: int = 1, seed: int = 0, noisy_episodes: int = NOISY_EPISODES) -> dict:
+    """The baselines' part of a ``result.json`` of ``task``: each of :data:`RESULT_BASELINES`
+    noise-free and, with ``noisy_episodes`` > 0, under the §8 noise in ``"noise"``. The same for
+    every policy of the task, so :func:`write_shipped_results` computes it once per task (the
+    smoothing MPC's ten noisy bend3d episodes take about 8 minutes)."""
+    out: dict = {name: evaluate(name, task, episodes, seed) for name in RESULT_BASELINES[task]}
+    if noisy_episodes > 0:
+        out["noise"] = {
+            name: evaluate(name, task, noisy_episodes, NOISY_SEED, noise=True) for name in RESULT_BASELINES[task]
+        }
+    return out
+
+
 def shipped_result(
-    spec: str, task: str, episodes: int = 1, seed: int = 0, noisy_episodes: int = NOISY_EPISODES
+    spec: str,
+    task: str,
+    episodes: int = 1,
+    seed: int = 0,
+    noisy_episodes: int = NOISY_EPISODES,
+    baselines: dict | None = None,
 ) -> dict:
     """The evaluated part of a shipped ``result.json``: the policy, the task's baselines and
     the ratios to the reference MPC (every number deterministic, on any CPU); with
     ``noisy_episodes`` > 0 the same under the §8 noise in ``"noise"``, as means over that many
-    seeds (the smoothing MPC's ten noisy bend3d episodes take about 8 minutes)."""
+    seeds. ``baselines``: :func:`baseline_results` of the same arguments, when already computed."""
+    if baselines is None:
+        baselines = baseline_results(task, episodes, seed, noisy_episodes)
     result = {"policy": evaluate(spec, task, episodes, seed)}
     for name in RESULT_BASELINES[task]:
-        result[name] = evaluate(name, task, episodes, seed)
+        result[name] = baselines[name]
     result["ratio_to_reference_mpc"] = _ratios(result)
     if noisy_episodes > 0:
         noisy = {
@@ -86,10 +135,42 @@ def shipped_result(
             "policy": evaluate(spec, task, noisy_episodes, NOISY_SEED, noise=True),
         }
         for name in RESULT_BASELINES[task]:
-            noisy[name] = evaluate(name, task, noisy_episodes, NOISY_SEED, noise=True)
+            noisy[name] = baselines["noise"][name]
         noisy["ratio_to_reference_mpc"] = _ratios(noisy)
         result["noise"] = noisy
     return result
+
+
+#: What ``make policy-results`` runs; recorded in every result.json it writes.
+WRITE_COMMAND = "python -m ultraspine.evaluation --policies env/policies --readme env/README.md"
+
+
+def write_shipped_results(
+    policies: str | Path,
+    markdown: str | Path | None = None,
+    tasks: list[str] | None = None,
+    baselines: dict[str, dict] | None = None,
+) -> list[Path]:
+    """Re-evaluate every shipped policy under ``policies`` (:data:`SHIPPED_POLICIES`; of
+    ``tasks`` only, when given) and replace the evaluated part of its ``result.json``, keeping
+    the training provenance (commands, wall times, stages); then, with ``markdown``, its table
+    of shipped policies. The baselines run once per task, unless ``baselines`` (task →
+    :func:`baseline_results` of the defaults) already holds them. Returns the files written."""
+    written = []
+    for task, algos in SHIPPED_POLICIES.items():
+        if tasks is not None and task not in tasks:
+            continue
+        found = (baselines or {}).get(task) or baseline_results(task)
+        for algo in algos:
+            path = shipped_folder(task, algo, policies) / "result.json"
+            old = json.loads(path.read_text()) if path.exists() else {}
+            old.update(shipped_result(f"sb3:{shipped_model(task, algo, policies)}", task, baselines=found))
+            old["evaluate_command"] = WRITE_COMMAND
+            path.write_text(json.dumps(old, indent=2) + "\n")
+            written.append(path)
+    if markdown is not None:
+        write_policy_table(markdown, policies)
+    return written
 
 
 #: The markers around the generated table of shipped policies in a Markdown file.
@@ -107,24 +188,32 @@ def _noisy_cell(entry: dict | None) -> str:
     return f"{_length(mean)} ± {_length(sd)}"
 
 
-def policy_table(results: dict[str, dict]) -> str:
-    """The Markdown table of shipped policies (``results``: task → its result.json), every
-    number from the files."""
+def policy_table(results: dict[tuple[str, str], dict]) -> str:
+    """The Markdown table of shipped policies (``results``: (task, algorithm) → its
+    result.json, as :func:`shipped_results` reads them): each task's learned policies, then its
+    baselines (the same in every result of the task). Every number comes from the files."""
     names = {"reference-mpc": "reference-input MPC", "smoothing-mpc": "smoothing MPC", "feedforward": "feedforward"}
     lines = [
         "| task | policy | RMS position error | RMS angle error | with the §8 noise (mean ± sd) | inference | training |",
         "|---|---|---:|---:|---:|---|---|",
     ]
-    for task, r in results.items():
-        p = r["policy"]
+    tasks = list(dict.fromkeys(task for task, _ in results))
+    for task in tasks:
+        mine = [(algo, r) for (t, algo), r in results.items() if t == task]
+        for algo, r in mine:
+            p = r["policy"]
+            noisy = r.get("noise", {})
+            minutes = r["train_wall_time_s"] / 60
+            mode = r.get("env_kwargs", {}).get("action_mode", "normalized")
+            folder, target = SHIPPED_POLICIES[task][algo]
+            lines.append(
+                f"| {task} | {r['algo'].upper()} (`policies/{folder}`) | {_length(p['top_rms_position_error_m'])} "
+                f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {_noisy_cell(noisy.get('policy'))} "
+                f"| {p['inference']} | {mode} actions, {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min "
+                f"(`make {target}`) |"
+            )
+        r = mine[0][1]
         noisy = r.get("noise", {})
-        minutes = r["train_wall_time_s"] / 60
-        mode = r.get("env_kwargs", {}).get("action_mode", "normalized")
-        lines.append(
-            f"| {task} | {r['algo'].upper()} (`policies/{task}`) | {_length(p['top_rms_position_error_m'])} "
-            f"| {p['top_rms_angle_error_rad'] * 1e3:.3g} mrad | {_noisy_cell(noisy.get('policy'))} | {p['inference']} "
-            f"| {mode} actions, {r['timesteps'] / 1e6:g} M steps, {minutes:.0f} min (`make train-{task}`) |"
-        )
         for name in RESULT_BASELINES[task]:
             b = r[name]
             lines.append(
@@ -141,9 +230,13 @@ def policy_table(results: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
-def shipped_results(policies: str | Path) -> dict[str, dict]:
-    """task → the ``result.json`` of every shipped policy under ``policies`` (task order)."""
-    return {t: json.loads((Path(policies) / t / "result.json").read_text()) for t in RESULT_BASELINES}
+def shipped_results(policies: str | Path = POLICIES_DIR) -> dict[tuple[str, str], dict]:
+    """(task, algorithm) → the ``result.json`` of every shipped policy under ``policies``, in
+    :data:`SHIPPED_POLICIES` order."""
+    return {
+        (task, algo): json.loads((shipped_folder(task, algo, policies) / "result.json").read_text())
+        for task, algo in shipped_policies()
+    }
 
 
 def write_policy_table(markdown: str | Path, policies: str | Path) -> None:
@@ -160,7 +253,34 @@ def write_policy_table(markdown: str | Path, policies: str | Path) -> None:
     markdown.write_text(f"{head}{begin}\n{policy_table(results)}\n{end}{tail}")
 
 
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ultraspine.evaluation``: :func:`write_shipped_results` (``make policy-results``)."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m ultraspine.evaluation", description=write_shipped_results.__doc__)
+    p.add_argument("--policies", default=str(POLICIES_DIR), help="the shipped policies' folder (env/policies)")
+    p.add_argument("--readme", default=None, help="a Markdown file whose table of shipped policies to rewrite")
+    p.add_argument(
+        "--task",
+        action="append",
+        choices=sorted(SHIPPED_POLICIES),
+        help="re-evaluate this task's policies only (repeatable; default: every task)",
+    )
+    args = p.parse_args(argv)
+    for path in write_shipped_results(args.policies, args.readme, tasks=args.task):
+        print(f"wrote {path}")
+    return 0
+
+
 __all__ = [
+    "SHIPPED_POLICIES",
+    "POLICIES_DIR",
+    "shipped_policies",
+    "shipped_folder",
+    "shipped_model",
+    "baseline_results",
+    "WRITE_COMMAND",
+    "write_shipped_results",
     "RESULT_KEYS",
     "RESULT_BASELINES",
     "NOISY_EPISODES",
@@ -174,3 +294,7 @@ __all__ = [
     "policy_table",
     "write_policy_table",
 ]
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

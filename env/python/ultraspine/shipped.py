@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .evaluation import shipped_model, shipped_policies
 from .report import reproduced
 from .results import slug
 
@@ -40,9 +41,12 @@ BENCHMARK_TASKS = ("bend2d", "bend3d", "bend2d-paper", "bend3d-paper")
 BENCHMARK_ROWS: tuple[tuple[str, dict[str, str]], ...] = (
     ("`smoothing-mpc`", {t: "smoothing-mpc" for t in BENCHMARK_TASKS}),
     ("`reference-mpc`", {t: "reference-mpc" for t in BENCHMARK_TASKS}),
-    (
-        "`sb3:` shipped PPO (Rust inference)",
-        {t: f"sb3:env/policies/{t}/ppo_{t}.zip" for t in ("bend2d", "bend3d")},
+    *(
+        (
+            f"`sb3:` shipped {algo.upper()} (Rust inference)",
+            {t: f"sb3:{shipped_model(t, algo, 'env/policies')}" for t, a in shipped_policies() if a == algo},
+        )
+        for algo in dict.fromkeys(a for _, a in shipped_policies())
     ),
     # The plugin's spec names its path, which depends on the output directory: matched by prefix.
     ("`plugin:` example PD (C)", {t: "plugin:*" for t in BENCHMARK_TASKS}),
