@@ -3,7 +3,8 @@
 # root Makefile; `make demo` runs `bench-demo`.
 #
 # bench-demo     out/report.md, out/<task>/<policy>.json|.npz and the figures, for bend2d,
-#                bend3d, bend2d-paper and bend3d-paper (about 4 minutes on 2 cores)
+#                bend3d, bend2d-paper and bend3d-paper (about 3 minutes on 2 cores; each run draws
+#                its own task's figures, report.py keeps the current ones of the others)
 # plugin-example the example PD controller plugin, built with the system C compiler
 
 .PHONY: bench-demo plugin-example

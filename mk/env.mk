@@ -60,7 +60,7 @@ EXTRA_BENCHES += bench-inference
 # Regenerates the evaluated part of every shipped result.json (each learned policy of
 # ultraspine.evaluation.SHIPPED_POLICIES on the Rust inference path, the baselines run once
 # per task, the ratios; every number deterministic on any CPU) and the
-# table of them in env/README.md; env/tests/test_shipped_policies.py checks both exactly.
+# table of them in env/README.md; env/tests/test_shipped_policies.py and test_shipped_noisy.py check both exactly.
 .PHONY: policy-results
 policy-results: env-develop venv-test
 	OMP_NUM_THREADS=1 $(PY) -m ultraspine.evaluation --policies env/policies --readme env/README.md

@@ -98,6 +98,36 @@ def test_builtin_policies_write_json_trajectories_report_and_figures(tmp_path):
         assert f"states_{spec}.png" in report and f"velocities_{spec}.png" in report
 
 
+def test_a_run_draws_its_own_tasks_figures_and_keeps_the_others(tmp_path):
+    """Runs of several tasks into one folder (the demo's four) each draw their own task's
+    figures: the report lists every task, another task's current figures are kept as they
+    are, and one whose results changed or whose figure is missing is drawn again."""
+    assert bench(tmp_path, "--task", "bend2d", "--policy", "zero-change", "--steps", "20") == 0
+    first = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "bend2d").glob("*.png")}
+    assert sorted(first) == [
+        "inputs_zero-change.png",
+        "states_zero-change.png",
+        "tracking_error.png",
+        "velocities_zero-change.png",
+        "xz_paths.png",
+    ]
+    assert bench(tmp_path, "--task", "bend2d-paper", "--policy", "zero-change", "--steps", "20") == 0
+    assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "bend2d").glob("*.png")} == first
+    report = (tmp_path / "report.md").read_text()
+    assert "## bend2d" in report and "## bend2d-paper" in report
+    assert "bend2d/states_zero-change.png" in report and "bend2d-paper/states_zero-change.png" in report
+    # A task's figure gone: drawn again by the next run of any task.
+    (tmp_path / "bend2d" / "xz_paths.png").unlink()
+    assert bench(tmp_path, "--task", "bend2d-paper", "--policy", "feedforward", "--steps", "20") == 0
+    assert (tmp_path / "bend2d" / "xz_paths.png").is_file()
+    # Its results newer than its figures (rewritten by another process): drawn again.
+    redrawn = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "bend2d").glob("*.png")}
+    (tmp_path / "bend2d" / "zero-change.json").touch()
+    assert bench(tmp_path, "--task", "bend2d-paper", "--policy", "feedforward", "--steps", "20") == 0
+    again = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "bend2d").glob("*.png")}
+    assert all(again[name] > redrawn[name] for name in redrawn)
+
+
 def test_3d_figures_have_every_state_and_cable(tmp_path):
     assert bench(tmp_path, "--task", "bend3d", "--policy", "feedforward", "--steps", "30") == 0
     r = load(tmp_path, "bend3d", "feedforward")

@@ -1,46 +1,30 @@
-"""The shipped SB3 policies: evaluated in Rust, they reproduce the numbers recorded beside them
-exactly, on any CPU and under any math-library setting."""
+"""The shipped SB3 policies: evaluated in Rust, they reproduce the noise-free numbers recorded
+beside them exactly, and their files are whole and current (the noisy evaluation and the
+math-library settings: test_shipped_noisy.py)."""
 
 import json
-import os
 import re
 import shutil
 import subprocess
 import sys
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
+from shipped_helpers import IDS, SHIPPED, checks_the_baselines, model, result
 from ultraspine.evaluation import (
-    NOISY_EPISODES,
-    NOISY_SEED,
+    POLICIES_DIR,
     RESULT_BASELINES,
     SHIPPED_POLICIES,
     TABLE_MARKERS,
-    evaluate,
-    evaluate_noisy_episode,
     policy_table,
     shipped_folder,
     shipped_model,
-    shipped_policies,
     shipped_result,
     shipped_results,
 )
 from ultraspine.learned import exported_path, file_sha256, load_export
 from ultraspine.policies import SB3Policy
-
-POLICIES = Path(__file__).resolve().parents[1] / "policies"
-SHIPPED = shipped_policies()
-IDS = [f"{task}-{algo}" for task, algo in SHIPPED]
-
-
-def model(task: str, algo: str = "ppo") -> Path:
-    return shipped_model(task, algo, POLICIES)
-
-
-def result(task: str, algo: str) -> dict:
-    return json.loads((shipped_folder(task, algo, POLICIES) / "result.json").read_text())
 
 
 @pytest.mark.parametrize(("task", "algo"), SHIPPED, ids=IDS)
@@ -51,8 +35,7 @@ def test_shipped_policy_reproduces_its_result(task, algo):
     assert recorded["algo"] == algo and recorded["task"] == task
     # The baselines run with a task's first policy only (about 50 s for bend3d's smoothing
     # MPC); the others share them (test_the_results_of_a_task_share_their_baselines).
-    first = algo == next(iter(SHIPPED_POLICIES[task]))
-    baselines = None if first else {name: recorded[name] for name in RESULT_BASELINES[task]}
+    baselines = None if checks_the_baselines(task, algo) else {name: recorded[name] for name in RESULT_BASELINES[task]}
     got = shipped_result(f"sb3:{model(task, algo)}", task, noisy_episodes=0, baselines=baselines)
     assert got["policy"]["inference"] == "rust"
     for key in ("policy", *RESULT_BASELINES[task], "ratio_to_reference_mpc"):
@@ -79,32 +62,6 @@ def test_the_results_of_a_task_share_their_baselines(task):
         assert all(r["noise"][name] == results[0]["noise"][name] for r in results), name
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("task", "algo"), SHIPPED, ids=IDS)
-def test_shipped_noisy_evaluation_reproduces_its_result(task, algo):
-    """The 10-seed evaluation under the §8 noise in result.json comes out exactly: in full for
-    the learned policy and the feedforward; for the MPCs (the smoothing MPC takes about 50 s
-    per bend3d episode) their first episode, with the mean and the spread checked against
-    their recorded per-episode figures. The baselines are checked with a task's first policy
-    (the others share them)."""
-    noisy = result(task, algo)["noise"]
-    assert noisy["episodes"] == NOISY_EPISODES and noisy["seed"] == NOISY_SEED
-    assert evaluate(f"sb3:{model(task, algo)}", task, NOISY_EPISODES, NOISY_SEED, noise=True) == noisy["policy"]
-    ref = noisy["reference-mpc"]
-    assert noisy["ratio_to_reference_mpc"]["top_rms_position_error"] == (
-        noisy["policy"]["top_rms_position_error_m"] / ref["top_rms_position_error_m"]
-    )
-    if algo != next(iter(SHIPPED_POLICIES[task])):
-        return
-    assert evaluate("feedforward", task, NOISY_EPISODES, NOISY_SEED, noise=True) == noisy["feedforward"]
-    for name in ("reference-mpc", "smoothing-mpc"):
-        per_episode = noisy[name]["per_episode_top_rms_position_error_m"]
-        assert len(per_episode) == NOISY_EPISODES
-        assert evaluate_noisy_episode(name, task, 0) == per_episode[0], name
-        assert noisy[name]["top_rms_position_error_m"] == pytest.approx(np.mean(per_episode), rel=1e-12)
-        assert noisy[name]["top_rms_position_error_std_m"] == pytest.approx(np.std(per_episode, ddof=1), rel=1e-9)
-
-
 @pytest.mark.parametrize(("task", "algo"), SHIPPED, ids=IDS)
 def test_shipped_export_is_current_and_loads_without_torch(task, algo):
     """The export beside each shipped model matches the model and normaliser files, so the
@@ -126,7 +83,7 @@ def test_shipped_export_is_current_and_loads_without_torch(task, algo):
 def test_the_benchmark_and_the_robustness_sweep_run_every_shipped_policy():
     """mk/bench.mk's LEARNED_<task> lists and the sweep's task_policies name exactly the
     shipped policies (ultraspine.evaluation.SHIPPED_POLICIES), as paths from the repository."""
-    root = POLICIES.parents[1]
+    root = POLICIES_DIR.parents[1]
     mk = (root / "mk" / "bench.mk").read_text()
     sweep = tomllib.loads((root / "env" / "sweeps" / "robustness.toml").read_text())["task_policies"]
     for task, algos in SHIPPED_POLICIES.items():
@@ -141,67 +98,11 @@ def test_every_shipped_folder_holds_the_whole_policy_and_no_training_state():
     """What a shipped policy is made of (the learning curve and its monitor.csv too), and no
     replay buffer or checkpoint left from its training (hundreds of MB)."""
     for task, algo in SHIPPED:
-        folder = shipped_folder(task, algo, POLICIES)
+        folder = shipped_folder(task, algo, POLICIES_DIR)
         for name in (f"{algo}_{task}.zip", f"{algo}_{task}.mlp.npz", "vecnormalize.pkl", "result.json"):
             assert (folder / name).is_file(), folder / name
         assert (folder / "learning_curve.png").is_file() and (folder / "monitor.csv").is_file(), folder
         assert not (folder / "replay_buffer.pkl").exists() and not (folder / "checkpoint").exists(), folder
-
-
-# A closed loop of a shipped policy, run in a child process from a fresh copy of the model (so
-# the child exports the weights through torch itself): the digest of every visited state and
-# the metrics, as text.
-_CHILD = """
-import hashlib, json, shutil, sys, tempfile
-from pathlib import Path
-from ultraspine.bench import resolve, run_policy
-task, inference, *models = sys.argv[1:]
-out = []
-for src in map(Path, models):
-    d = Path(tempfile.mkdtemp())
-    # The model and its normaliser: the action mode travels inside the model's zip.
-    for f in (src, src.parent / "vecnormalize.pkl"):
-        shutil.copy(f, d / f.name)
-    spec = f"sb3:{d / src.name}"
-    r = resolve(spec, task, inference=inference)
-    e = run_policy(task, spec, resolved=r).episodes[0]
-    out.append({"inference": r.info["inference"],
-                "states": hashlib.sha256(e.states.tobytes()).hexdigest(),
-                "inputs": hashlib.sha256(e.inputs.tobytes()).hexdigest(),
-                "top_rms": repr(e.metrics["top_rms_position_error_m"])})
-    shutil.rmtree(d)
-print(json.dumps(out))
-"""
-
-
-def _child_run(task: str, inference: str, mkl_cbwr: str | None) -> list[dict]:
-    """Every shipped policy of ``task`` in one child (torch is imported once)."""
-    env = {k: v for k, v in os.environ.items() if k != "MKL_CBWR"}
-    if mkl_cbwr is not None:
-        env["MKL_CBWR"] = mkl_cbwr
-    models = [str(model(task, algo)) for algo in SHIPPED_POLICIES[task]]
-    out = subprocess.run(
-        [sys.executable, "-c", _CHILD, task, inference, *models],
-        capture_output=True,
-        text=True,
-        env=env,
-        check=True,
-    ).stdout
-    return json.loads(out.strip().splitlines()[-1])
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("task", list(SHIPPED_POLICIES))
-def test_closed_loop_is_bit_identical_under_math_library_settings(task):
-    """MKL_CBWR unset and COMPATIBLE pick different MKL kernels on most CPUs (on the AMD
-    EPYC that found the bug they moved torch's bend2d row from 9.379e-6 to 9.758e-6 m). The
-    Rust path, exporting afresh in each child, visits the same states bit for bit in both,
-    and scores the shipped number, for every shipped policy of the task."""
-    runs = [_child_run(task, "rust", setting) for setting in (None, "COMPATIBLE")]
-    assert runs[0] == runs[1]
-    for algo, run in zip(SHIPPED_POLICIES[task], runs[0], strict=True):
-        assert run["inference"] == "rust", algo
-        assert float(run["top_rms"]) == result(task, algo)["policy"]["top_rms_position_error_m"], algo
 
 
 @pytest.mark.parametrize(("task", "algo"), SHIPPED, ids=IDS)
@@ -246,14 +147,14 @@ def test_rust_forward_pass_is_the_torch_network_in_float64(task, algo):
 
 
 def test_a_copied_model_is_exported_once_and_a_stale_export_is_made_again(tmp_path):
-    for f in (model("bend2d"), POLICIES / "bend2d" / "vecnormalize.pkl"):
+    for f in (model("bend2d", "ppo"), POLICIES_DIR / "bend2d" / "vecnormalize.pkl"):
         shutil.copy(f, tmp_path / f.name)
     copied = tmp_path / "ppo_bend2d.zip"
     first = SB3Policy(copied)
     export = exported_path(copied)
     assert first.inference == "rust" and export.is_file()
     # Same bits as the shipped export.
-    with np.load(export) as a, np.load(exported_path(model("bend2d"))) as b:
+    with np.load(export) as a, np.load(exported_path(model("bend2d", "ppo"))) as b:
         assert a.files == b.files
         for k in a.files:
             if k != "header":
@@ -280,11 +181,11 @@ def test_policy_results_rewrites_a_tasks_files_and_table_as_shipped(tmp_path):
     from ultraspine.evaluation import WRITE_COMMAND, write_shipped_results
 
     copy = tmp_path / "policies"
-    shutil.copytree(POLICIES, copy, ignore=shutil.ignore_patterns("*.mlp.npz"))
+    shutil.copytree(POLICIES_DIR, copy, ignore=shutil.ignore_patterns("*.mlp.npz"))
     readme = tmp_path / "README.md"
-    shutil.copy(POLICIES.parent / "README.md", readme)
+    shutil.copy(POLICIES_DIR.parent / "README.md", readme)
     task = "bend2d"
-    first = result(task, next(iter(SHIPPED_POLICIES[task])))
+    first = result(task, next(algo for algo in SHIPPED_POLICIES[task] if checks_the_baselines(task, algo)))
     recorded = {name: first[name] for name in RESULT_BASELINES[task]}
     recorded["noise"] = {name: first["noise"][name] for name in RESULT_BASELINES[task]}
     for algo in SHIPPED_POLICIES[task]:  # the evaluated part is rewritten, the rest kept
@@ -299,13 +200,13 @@ def test_policy_results_rewrites_a_tasks_files_and_table_as_shipped(tmp_path):
         assert got["evaluate_command"] == WRITE_COMMAND
         assert got == shipped, algo
     begin, end = TABLE_MARKERS
-    assert readme.read_text() == (POLICIES.parent / "README.md").read_text()
+    assert readme.read_text() == (POLICIES_DIR.parent / "README.md").read_text()
     assert begin in readme.read_text() and end in readme.read_text()
 
 
 def test_readme_table_of_shipped_policies_is_generated_from_the_result_files():
     """env/README.md's table is `make policy-results`' rendering of the result.json files."""
-    text = (POLICIES.parent / "README.md").read_text()
+    text = (POLICIES_DIR.parent / "README.md").read_text()
     begin, end = TABLE_MARKERS
     table = text.split(begin, 1)[1].split(end, 1)[0].strip()
-    assert table == policy_table(shipped_results(POLICIES))
+    assert table == policy_table(shipped_results(POLICIES_DIR))

@@ -551,7 +551,7 @@ def main(args) -> int:
             write_result(args.out, result, command)
     finally:
         bar.close()
-    report = write_report(args.out)
+    report = write_report(args.out, redraw=(task,))
     print(f"wrote {report} and {Path(args.out) / task}/")
     if interrupted:
         return 130

@@ -117,11 +117,17 @@ def _save(fig, path: Path) -> None:
     fig.savefig(path, dpi=DPI)
 
 
-def _load(row: dict[str, Any]) -> dict[str, np.ndarray] | None:
-    if row.get("status") != "ok":
+def _trajectories(row: dict[str, Any]) -> Path | None:
+    """The trajectory file of a successful result row, if it exists."""
+    if row.get("status") != "ok" or not row.get("trajectories"):
         return None
-    p = Path(row["_path"]).with_name(row.get("trajectories", ""))
-    if not p.is_file():
+    p = Path(row["_path"]).with_name(row["trajectories"])
+    return p if p.is_file() else None
+
+
+def _load(row: dict[str, Any]) -> dict[str, np.ndarray] | None:
+    p = _trajectories(row)
+    if p is None:
         return None
     with np.load(p) as z:
         return {k: z[k] for k in z.files}
@@ -236,8 +242,36 @@ def inputs_figure(plt, path: Path, task: str, run: Run, color: str) -> None:
     plt.close(fig)
 
 
+def figure_files(task: str, rows: list[dict[str, Any]]) -> list[str]:
+    """The figures :func:`task_figures` writes for these result rows, relative to ``OUT``
+    (none for a task without a successful run with trajectories)."""
+    names = [slug(r["policy"]) for r in rows if _trajectories(r) is not None]
+    if not names:
+        return []
+    written = [f"{task}/xz_paths.png", f"{task}/tracking_error.png"]
+    for name in names:
+        written += [f"{task}/states_{name}.png", f"{task}/velocities_{name}.png", f"{task}/inputs_{name}.png"]
+    return written
+
+
+def figures_are_current(out: Path, task: str, rows: list[dict[str, Any]]) -> bool:
+    """Whether every figure of ``task`` exists and is newer than every result and trajectory
+    file it is drawn from (as make decides): a task the current run did not touch keeps its
+    figures instead of being drawn again (the 3D tasks' grids take about a minute each)."""
+    files = figure_files(task, rows)
+    if not files:
+        return True  # nothing to draw
+    sources = [Path(r["_path"]) for r in rows] + [p for r in rows if (p := _trajectories(r)) is not None]
+    try:
+        oldest = min((out / f).stat().st_mtime_ns for f in files)
+    except FileNotFoundError:
+        return False
+    return oldest > max(p.stat().st_mtime_ns for p in sources)
+
+
 def task_figures(out: Path, task: str, rows: list[dict[str, Any]]) -> list[str]:
-    """Write the figures of one task; their file names relative to ``out``."""
+    """Write the figures of one task; their file names relative to ``out``
+    (:func:`figure_files`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -251,14 +285,12 @@ def task_figures(out: Path, task: str, rows: list[dict[str, Any]]) -> list[str]:
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     xz_paths_figure(plt, d / "xz_paths.png", task, runs, layout)
     tracking_error_figure(plt, d / "tracking_error.png", task, runs, layout)
-    written = [f"{task}/xz_paths.png", f"{task}/tracking_error.png"]
     for c, run in enumerate(runs):
         name, color = slug(run[0]["policy"]), colors[c % len(colors)]
         state_grid_figure(plt, d / f"states_{name}.png", task, run, layout, color)
         state_grid_figure(plt, d / f"velocities_{name}.png", task, run, layout, color, rates=True)
         inputs_figure(plt, d / f"inputs_{name}.png", task, run, color)
-        written += [f"{task}/states_{name}.png", f"{task}/velocities_{name}.png", f"{task}/inputs_{name}.png"]
-    return written
+    return figure_files(task, [r for r, _ in runs])
 
 
 def _g(v: float, scale: float = 1.0) -> str:
@@ -394,8 +426,12 @@ def task_section(task: str, rows: list[dict[str, Any]], figures: list[str]) -> s
     return "\n".join(lines) + "\n"
 
 
-def write_report(out: str | Path) -> Path:
-    """Figures of every task in ``out`` and ``out/report.md``; returns the report's path."""
+def write_report(out: str | Path, redraw: tuple[str, ...] | None = None) -> Path:
+    """``out/report.md`` over every task in ``out``, and the figures of the tasks in ``redraw``
+    (default: every task) and of any other task whose figures are missing or older than its
+    results (:func:`figures_are_current`); returns the report's path. A benchmark run redraws
+    its own task only, so that the runs of a multi-task demo into one folder draw each task
+    once."""
     out = Path(out)
     results = load_results(out)
     parts = [
@@ -410,7 +446,10 @@ def write_report(out: str | Path) -> Path:
         "",
     ]
     for task, rows in results.items():
-        figures = task_figures(out, task, rows)
+        if redraw is not None and task not in redraw and figures_are_current(out, task, rows):
+            figures = figure_files(task, rows)
+        else:
+            figures = task_figures(out, task, rows)
         parts.append(task_section(task, rows, figures))
     path = out / "report.md"
     out.mkdir(parents=True, exist_ok=True)
