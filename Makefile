@@ -100,8 +100,18 @@ test:
 # training, subprocess batteries), with the build done: a few minutes on 2 cores.
 test-fast: test-rust $(EXTRA_FAST_TESTS)
 
-demo: fmu $(EXTRA_DEMOS)
-	$(CARGO) run --profile optimized -p ultraspine-core --example feedforward -- $(OUT)/feedforward
+# The open-loop example is built beside the benchmark, on one job: an example pulls in the core's
+# dev-dependencies (criterion, proptest, csv) and their features, a build of its own (70 s on
+# 2 cores) that would otherwise run after the benchmark while the benchmark's Python, on one
+# core, leaves the other idle.
+FEEDFORWARD_EXAMPLE := target/optimized/examples/feedforward
+demo: fmu $(EXTRA_DEMO_BUILDS)
+	@mkdir -p $(OUT)
+	$(CARGO) build --profile optimized -j 1 -p ultraspine-core --example feedforward > $(OUT)/example-build.log 2>&1 & build=$$!; \
+	$(MAKE) --no-print-directory $(EXTRA_DEMOS); ran=$$?; \
+	wait $$build; built=$$?; test $$built -eq 0 || cat $(OUT)/example-build.log; \
+	test $$ran -eq 0 && test $$built -eq 0
+	$(FEEDFORWARD_EXAMPLE) $(OUT)/feedforward
 	@cat $(OUT)/report.md
 	@echo "wrote $(OUT)/report.md, $(OUT)/<task>/ (JSON, trajectories, figures), $(OUT)/feedforward/*.csv and dist/fmi{2,3}/UltraSpine{2D,3D}.fmu"
 

@@ -24,13 +24,19 @@ $(PD_PLUGIN): plugin/examples/pd_policy.c plugin/include/ultraspine_policy.h
 LEARNED_bend2d := --policy sb3:env/policies/bend2d/ppo_bend2d.zip --policy sb3:env/policies/bend2d/sac/sac_bend2d.zip
 LEARNED_bend3d := --policy sb3:env/policies/bend3d/ppo_bend3d.zip --policy sb3:env/policies/bend3d/sac/sac_bend3d.zip
 
+# bench-demo-run: the runs alone, on what is built (`make demo` builds first, then runs them
+# beside a cargo build that env-develop's cargo call would wait for).
+.PHONY: bench-demo-run
 bench-demo: env-develop $(PD_PLUGIN)
+	$(MAKE) --no-print-directory bench-demo-run
+bench-demo-run:
 	$(BENCH) --task bend2d $(BUILTIN_POLICIES) $(LEARNED_bend2d) --out $(OUT)
 	$(BENCH) --task bend3d $(BUILTIN_POLICIES) $(LEARNED_bend3d) --out $(OUT)
 	$(BENCH) --task bend2d-paper $(BUILTIN_POLICIES) --out $(OUT)
 	$(BENCH) --task bend3d-paper $(BUILTIN_POLICIES) --out $(OUT)
 
-EXTRA_DEMOS += bench-demo
+EXTRA_DEMO_BUILDS += $(PD_PLUGIN)
+EXTRA_DEMOS += bench-demo-run
 
 # Every shipped number, regenerated: the benchmark on every task (the demo's runs and the
 # legacy tasks), the original controllers' reproductions (one episode without noise; ten

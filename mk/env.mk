@@ -28,7 +28,7 @@ train-bend2d: env-develop venv-test
 EXTRA_TESTS += test-env
 EXTRA_FAST_TESTS += test-env-fast
 EXTRA_BENCHES += bench-env
-EXTRA_DEMOS += env-develop
+EXTRA_DEMO_BUILDS += env-develop
 
 # Reproduces env/policies/bend3d: PPO on the residual action mode (a correction around the
 # task's inverse-statics reference input), 8 native envs, torch on 1 thread, in two stages

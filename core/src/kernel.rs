@@ -639,15 +639,35 @@ impl PhysicalKernel {
             // subtraction and addition for every value, −0 included, so its accumulators keep
             // their bits. (Selecting between `acc ± f` and `acc` instead compiles to masked
             // stores, microcoded and slow on AMD.)
+            // Planar: the y components stay +0 (a +0 chord times the scale, accumulated, is
+            // +0; a NaN there would feed nothing the planar bodies read), so they are not
+            // computed: 2D's cable loop does a fifth fewer operations.
+            let axes: &[usize] = if PLANAR { &[0, 2] } else { &[0, 1, 2] };
             let fu = &mut s.force[up];
-            for a in 0..3 {
+            for &a in axes {
                 fu[a] = fu[a] - L::select(pulling, f[a], zero);
             }
             let fl = &mut s.force[lo];
-            for a in 0..3 {
+            for &a in axes {
                 fl[a] = fl[a] + L::select(pulling, f[a], negative_zero);
             }
         }
+    }
+
+    /// Net force (x, z) and torque about the y axis through the origin of moving body b, in
+    /// the planar model: [`Self::body_load`]'s x, z and y components, the same operations in
+    /// the same order, without the components the planar model keeps at zero.
+    #[inline(always)]
+    fn planar_body_load<L: Lane>(&self, b: usize, s: &Scratch<L>) -> (L, L, L) {
+        let zero = L::splat(0.0);
+        let (mut fx, mut fz, mut tau_y) = (zero, zero, zero);
+        let slots = self.body_slots[b]..self.body_slots[b + 1];
+        for (fs, rho) in s.force[slots.clone()].iter().zip(&s.rho[slots]) {
+            fx = fx + fs[0];
+            fz = fz + fs[2];
+            tau_y = tau_y + (rho[2] * fs[0] - rho[0] * fs[2]);
+        }
+        (fx, fz, tau_y)
     }
 
     /// Net force and torque about the origin of moving body b, world frame.
@@ -725,10 +745,9 @@ impl PhysicalKernel {
         for b in 0..self.n_bodies {
             let xb: &[L; 6] = self.block(x, b);
             let out: &mut [L; 6] = self.block_mut(xdot, b);
-            let (f, tau) = self.body_load(b, s);
+            let (fx, fz, tau_y) = self.planar_body_load(b, s);
             // The x–z plane's torque is the y component of ρ × F with the sign of θ (x toward z).
-            let tau = -tau[1];
-            let (fx, fz) = (f[0], f[2]);
+            let tau = -tau_y;
             let (th_acc, ax, az) = if mt.decoupled {
                 (tau * mt.inv_planar_inertia_com, fx * inv_m, fz * inv_m)
             } else {
