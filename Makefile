@@ -55,10 +55,23 @@ lint-rust:
 
 # ruff (lint and format) on every Python file; the extension's stubs against the built module.
 PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples tests/portable_math.py tests/glibc_variants.py
+# lint-python-run: the same on what is built (`make test` runs it beside the suites).
+.PHONY: lint-python-run test-python test-python-run
 lint-python: venv-test env-develop
+	$(MAKE) --no-print-directory lint-python-run
+lint-python-run:
 	$(VENV)/bin/ruff check --config env/pyproject.toml $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check --config env/pyproject.toml $(PY_SOURCES)
 	cd env/python && ../../$(PY) -m mypy.stubtest ultraspine._core
+
+# Every Python suite ($(PYTHON_SUITES), added by the fragments with the builds and the
+# environment they need) in one pytest run: one pool of workers over all their files, so that
+# the short FMU files fill the gaps the env suite's minute-long files leave at its end (two
+# runs each ended on one busy worker). env/pyproject.toml is the configuration of both.
+test-python: venv-test $(PYTHON_SUITE_BUILDS)
+	$(MAKE) --no-print-directory test-python-run
+test-python-run:
+	$(PYTHON_SUITE_ENV) $(PYTEST) -c env/pyproject.toml $(PYTHON_SUITES)
 
 # Every crate's tests in one build, the extension crate's unit tests included (linked against
 # libpython: its `extension-module` feature is off outside maturin). In the `optimized`
@@ -80,7 +93,8 @@ test-rust-build:
 #    download and unpacking; torch alone is ~3 GB);
 # 2. the Rust tests and the heavy ones, beside the builds the Python suites need that do not
 #    share the test build's cargo lock ($(EXTRA_TEST_BUILDS): the FMUs, a release build);
-# 3. the Python gates and suites.
+# 3. the Python builds (the extension module), then the Python gates beside every Python suite
+#    in one pytest run.
 # A background job's output is shown when it ends, and any failure fails the target.
 # XTASK_BIN: the packager binary the test build linked (xtask/tests/cli.rs), see mk/fmu.mk.
 TEST_MAKE = $(MAKE) XTASK_BIN=$(abspath target/optimized/xtask)
@@ -94,7 +108,11 @@ test:
 	$(MAKE) test-rust $(EXTRA_RUST_TESTS); rust=$$?; \
 	wait $$builds; built=$$?; echo "--- make $(EXTRA_TEST_BUILDS):"; cat $(OUT)/test-builds.log; \
 	test $$rust -eq 0 && test $$built -eq 0
-	$(TEST_MAKE) lint-python $(EXTRA_TESTS)
+	$(TEST_MAKE) $(PYTHON_SUITE_BUILDS)
+	$(TEST_MAKE) lint-python-run > $(OUT)/lint-python.log 2>&1 & lint=$$!; \
+	$(TEST_MAKE) test-python-run; tests=$$?; \
+	wait $$lint; linted=$$?; echo "--- make lint-python:"; cat $(OUT)/lint-python.log; \
+	test $$tests -eq 0 && test $$linted -eq 0
 
 # The quick tier: the Rust tests and every Python test not marked `slow` (Ray, RLlib,
 # training, subprocess batteries), with the build done: a few minutes on 2 cores.

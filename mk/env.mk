@@ -25,7 +25,9 @@ train-bend2d: env-develop venv-test
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1500000 --seed 2 --out $(OUT)/bend2d-stage3 --resume $(OUT)/bend2d-stage2/ppo_bend2d.zip --learning-rate 5e-5
 	OMP_NUM_THREADS=1 $(VENV)/bin/ultraspine train --algo ppo --task bend2d --timesteps 1000000 --seed 3 --out env/policies/bend2d --resume $(OUT)/bend2d-stage3/ppo_bend2d.zip --learning-rate 2.5e-5
 
-EXTRA_TESTS += test-env
+PYTHON_SUITES += env/tests
+PYTHON_SUITE_BUILDS += env-develop
+PYTHON_SUITE_ENV += OMP_NUM_THREADS=1
 EXTRA_FAST_TESTS += test-env-fast
 EXTRA_BENCHES += bench-env
 EXTRA_DEMO_BUILDS += env-develop

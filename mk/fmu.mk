@@ -69,6 +69,8 @@ bench-fmu: fmu venv-test
 # Hooks of the root Makefile: `make test` packages the FMUs beside the Rust tests and runs
 # the pytest FMU suite (the Rust FMU tests run in `cargo test`), `make bench` the FMU bench.
 EXTRA_TEST_BUILDS += fmu
-EXTRA_TESTS += test-fmu-python
+PYTHON_SUITES += fmu/tests/python
+PYTHON_SUITE_BUILDS += fmu
+PYTHON_SUITE_ENV += ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC)
 EXTRA_FAST_TESTS += test-fmu-python-fast
 EXTRA_BENCHES += bench-fmu

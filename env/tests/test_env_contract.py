@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import ultraspine
-from conftest import assert_same, rollout
+from env_helpers import assert_same, rollout
 from gymnasium.utils.env_checker import data_equivalence
 from ultraspine import Simulator
 

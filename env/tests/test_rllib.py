@@ -11,7 +11,7 @@ import sys
 import gymnasium as gym
 import numpy as np
 import pytest
-from conftest import optional  # noqa: E402
+from env_helpers import optional  # noqa: E402
 
 pytestmark = pytest.mark.slow
 

@@ -11,7 +11,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from conftest import optional  # noqa: E402
+from env_helpers import optional  # noqa: E402
 
 pytestmark = pytest.mark.slow
 

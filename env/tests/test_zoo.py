@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import optional
+from env_helpers import optional
 from ultraspine.cli import SAC_TIMESTEPS, ZOO_ALGOS, main, zoo_hyperparams
 from ultraspine.policies import SB3Policy
 

@@ -136,11 +136,13 @@ def _plot_curve(monitors: list[Path], png: Path, title: str) -> None:
     import numpy as np
 
     returns, lengths, starts = [], [], []
+    done = 0  # environment steps of the stages before this one
     for path in monitors:
         if not path.is_file():
             continue
         r, n = _monitor_returns(path)
-        starts.append(int(sum(x.sum() for x in lengths)))
+        starts.append(done)
+        done += int(n.sum())
         returns.append(r)
         lengths.append(n)
     if not returns or not sum(len(r) for r in returns):
