@@ -2,7 +2,11 @@
 with flat memory, two instances in two threads."""
 
 import math
+import os
+import subprocess
+import sys
 import threading
+from pathlib import Path
 
 import pytest
 from fmu_helpers import CASES, H, Slave, rss_bytes
@@ -73,21 +77,35 @@ def test_reset_cycles_return_to_the_start_with_flat_memory(version, model):
     s.free()
 
 
+# 1 000 instantiate/free cycles in a fresh interpreter, its RSS growth over the last 900
+# printed: the worker that runs the test may have run anything before (torch, Ray, thread
+# pools), whose allocator arenas move its RSS by megabytes on their own.
+_CYCLES = """
+import sys
+from fmu_helpers import H, Slave, rss_bytes
+version, model = sys.argv[1:]
+for k in range(1000):
+    s = Slave(version, model, f"i{k}")
+    s.init()
+    s.step(H[model])
+    st = s.get_state()
+    s.free_state(st)
+    s.fmu.terminate()
+    s.free()
+    if k == 100:
+        base = rss_bytes()
+print(rss_bytes() - base)
+"""
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("version,model", CASES)
 def test_instantiate_free_cycles_with_flat_memory(version, model):
-    base = None
-    for k in range(1000):
-        s = Slave(version, model, f"i{k}")
-        s.init()
-        s.step(H[model])
-        st = s.get_state()
-        s.free_state(st)
-        s.fmu.terminate()
-        s.free()
-        if k == 100:
-            base = rss_bytes()
-    growth = rss_bytes() - base
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(__file__).parent), os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run(
+        [sys.executable, "-c", _CYCLES, version, model], capture_output=True, text=True, env=env, check=True
+    ).stdout
+    growth = int(out.strip().splitlines()[-1])
     assert growth < 4 << 20, f"RSS grew by {growth} bytes over 900 instantiate/free cycles"
 
 
