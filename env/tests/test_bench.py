@@ -22,7 +22,7 @@ from ultraspine import _core
 from ultraspine.bench import REQUIRED_KEYS, BenchError, resolve, slug
 from ultraspine.cli import main
 from ultraspine.policies import SB3Policy
-from ultraspine.report import figure_size
+from ultraspine.report import figure_size, write_report
 
 ROOT = Path(__file__).resolve().parents[2]
 PPO_2D = ROOT / "env" / "policies" / "bend2d" / "ppo_bend2d.zip"
@@ -116,14 +116,15 @@ def test_a_run_draws_its_own_tasks_figures_and_keeps_the_others(tmp_path):
     report = (tmp_path / "report.md").read_text()
     assert "## bend2d" in report and "## bend2d-paper" in report
     assert "bend2d/states_zero-change.png" in report and "bend2d-paper/states_zero-change.png" in report
-    # A task's figure gone: drawn again by the next run of any task.
+    # The report of a run that redraws no task of its own (as a sweep's gather would): a task
+    # whose figure is gone is drawn again ...
     (tmp_path / "bend2d" / "xz_paths.png").unlink()
-    assert bench(tmp_path, "--task", "bend2d-paper", "--policy", "feedforward", "--steps", "20") == 0
+    write_report(tmp_path, redraw=())
     assert (tmp_path / "bend2d" / "xz_paths.png").is_file()
-    # Its results newer than its figures (rewritten by another process): drawn again.
+    # ... and so is one whose results are newer than its figures (rewritten by another process).
     redrawn = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "bend2d").glob("*.png")}
     (tmp_path / "bend2d" / "zero-change.json").touch()
-    assert bench(tmp_path, "--task", "bend2d-paper", "--policy", "feedforward", "--steps", "20") == 0
+    write_report(tmp_path, redraw=())
     again = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "bend2d").glob("*.png")}
     assert all(again[name] > redrawn[name] for name in redrawn)
 

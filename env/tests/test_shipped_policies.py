@@ -26,8 +26,17 @@ from ultraspine.evaluation import (
 from ultraspine.learned import exported_path, file_sha256, load_export
 from ultraspine.policies import SB3Policy
 
+# The rows that run a 3D task's baselines are `slow`: its smoothing-MPC episode takes about a
+# minute, the largest item of `make test-fast` otherwise.
+REPRODUCTIONS = [
+    pytest.param(
+        task, algo, id=i, marks=[pytest.mark.slow] if "3d" in task and checks_the_baselines(task, algo) else []
+    )
+    for (task, algo), i in zip(SHIPPED, IDS, strict=True)
+]
 
-@pytest.mark.parametrize(("task", "algo"), SHIPPED, ids=IDS)
+
+@pytest.mark.parametrize(("task", "algo"), REPRODUCTIONS)
 def test_shipped_policy_reproduces_its_result(task, algo):
     """Every evaluated number of result.json (the policy, the baselines, the ratios) is
     deterministic and comes out exactly: `make policy-results` made it."""
