@@ -1,6 +1,6 @@
 # The benchmark (`ultraspine bench`, env/python/ultraspine/bench.py): every built-in policy,
 # the shipped learned policies and the example C plugin on the bending tasks. Included by the
-# root Makefile; `make demo` runs `bench-demo`.
+# root Makefile; `make demo` runs `bench-demo-run` (the runs of `bench-demo`, on what it built).
 #
 # bench-demo     out/report.md, out/<task>/<policy>.json|.npz and the figures, for bend2d,
 #                bend3d, bend2d-paper and bend3d-paper (about 3 minutes on 2 cores; each run draws
