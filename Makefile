@@ -91,13 +91,15 @@ test-rust-build:
 # `make test`, in three phases, each running two things at once so that neither core idles:
 # 1. the Rust gates and the optimized test build, beside the virtualenv's install (mostly
 #    download and unpacking; torch alone is ~3 GB);
-# 2. the Rust tests and the heavy ones, beside the builds the Python suites need that do not
-#    share the test build's cargo lock ($(EXTRA_TEST_BUILDS): the FMUs, a release build);
-# 3. the Python builds (the extension module), then the Python gates beside every Python suite
-#    in one pytest run.
+# 2. the Rust tests and the heavy ones, then the Python suites' builds that share the test
+#    build's cargo lock ($(LOCKED_SUITE_BUILDS): the extension module), beside the builds that
+#    do not ($(EXTRA_TEST_BUILDS): the FMUs, a release build whose last crate compiles and links
+#    on one core for half a minute, a core the extension's build takes);
+# 3. the Python gates beside every Python suite in one pytest run.
 # A background job's output is shown when it ends, and any failure fails the target.
 # XTASK_BIN: the packager binary the test build linked (xtask/tests/cli.rs), see mk/fmu.mk.
 TEST_MAKE = $(MAKE) XTASK_BIN=$(abspath target/optimized/xtask)
+LOCKED_SUITE_BUILDS = $(filter-out $(EXTRA_TEST_BUILDS),$(PYTHON_SUITE_BUILDS))
 test:
 	@mkdir -p $(OUT)
 	$(MAKE) venv-test > $(OUT)/venv-install.log 2>&1 & venv=$$!; \
@@ -105,10 +107,9 @@ test:
 	wait $$venv; installed=$$?; echo "--- make venv-test:"; cat $(OUT)/venv-install.log; \
 	test $$rust -eq 0 && test $$installed -eq 0
 	$(TEST_MAKE) $(EXTRA_TEST_BUILDS) > $(OUT)/test-builds.log 2>&1 & builds=$$!; \
-	$(MAKE) test-rust $(EXTRA_RUST_TESTS); rust=$$?; \
+	$(MAKE) test-rust $(EXTRA_RUST_TESTS) && $(TEST_MAKE) $(LOCKED_SUITE_BUILDS); ran=$$?; \
 	wait $$builds; built=$$?; echo "--- make $(EXTRA_TEST_BUILDS):"; cat $(OUT)/test-builds.log; \
-	test $$rust -eq 0 && test $$built -eq 0
-	$(TEST_MAKE) $(PYTHON_SUITE_BUILDS)
+	test $$ran -eq 0 && test $$built -eq 0
 	$(TEST_MAKE) lint-python-run > $(OUT)/lint-python.log 2>&1 & lint=$$!; \
 	$(TEST_MAKE) test-python-run; tests=$$?; \
 	wait $$lint; linted=$$?; echo "--- make lint-python:"; cat $(OUT)/lint-python.log; \

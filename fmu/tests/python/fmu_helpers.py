@@ -1,13 +1,18 @@
-"""Shared helpers of the FMU tests: where the FMUs are, and one wrapper over fmpy's FMI 2 and
-FMI 3 co-simulation classes so that every test runs against both versions."""
+"""Shared helpers of the FMU tests: where the FMUs are, one wrapper over fmpy's FMI 2 and FMI 3
+co-simulation classes so that every test runs against both versions, and the isolated runs of
+scripts that must not take the test process down with them.
+
+pytest is imported only where it is used: the isolated scripts import this module, and pytest
+would be two thirds of its import time."""
 
 import atexit
+import multiprocessing
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
-import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -34,6 +39,8 @@ LEGACY = {  # variant = 1 with the matching integrator and internal step
 def fmu_path(version, model):
     p = DIST / version / f"{model}.fmu"
     if not p.exists():
+        import pytest
+
         pytest.fail(f"{p} is missing: run `make fmu` (cargo run -p xtask -- fmu) first")
     return str(p)
 
@@ -42,8 +49,8 @@ _unzipped = {}
 
 
 def unzipped(version, model):
-    """One extraction per FMU per process, removed when the process exits. (The error cases
-    run in subprocesses that never reach pytest's session hooks: `atexit` covers them too.)"""
+    """One extraction per FMU per process, removed when the process exits. (The isolated
+    scripts never reach pytest's session hooks: `atexit` and `run_isolated` cover them.)"""
     key = (version, model)
     if key not in _unzipped:
         if not _unzipped:
@@ -179,3 +186,53 @@ class Slave:
 def rss_bytes():
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+# -- isolated scripts ------------------------------------------------------------------------
+# A script that may crash its process (an error case, a restart in a new process, an RSS
+# count) runs in a child forked from multiprocessing's fork server, which has imported this
+# module (and so fmpy and numpy) once: a child costs milliseconds where a fresh interpreter
+# took 0.75 s to import them, and the 88 error cases were the FMU suite's longest file. The
+# child is still a process of its own: no FMU was ever loaded in the server, and a crash or a
+# hang ends the child only, as the exit code the caller checks.
+# fmpy's modules are what take the time; this module is listed too, but Python 3.11's fork
+# server does not apply the caller's sys.path before its preload (3.12's does), so there it
+# fails quietly and each child imports it (in 2 ms) from fmpy's preloaded modules.
+FORK_SERVER_PRELOAD = ["fmpy", "fmpy.fmi2", "fmpy.fmi3", "fmpy.model_description", "fmu_helpers"]
+
+
+def run_isolated(code, *args, timeout=120):
+    """Run ``code`` as ``python -c code *args`` would, in a forked child; return what it printed
+    (stdout and stderr). Fails with the exit code and the output unless the child exits 0."""
+    forks = multiprocessing.get_context("forkserver")
+    with tempfile.TemporaryDirectory(prefix="ultraspine_isolated_") as d:
+        log = os.path.join(d, "output")
+        child = forks.Process(target=_run_script, args=(code, list(args), log))
+        child.start()
+        child.join(timeout)
+        if child.exitcode is None:
+            child.kill()
+            child.join()
+            raise AssertionError(f"the script did not end within {timeout} s")
+        output = Path(log).read_text(errors="replace") if os.path.exists(log) else ""
+    assert child.exitcode == 0, f"exit {child.exitcode}\n{output}"
+    return output
+
+
+def _run_script(code, argv, log):
+    """The forked child's body: stdout and stderr into ``log`` (a crash keeps what was written),
+    ``sys.argv`` as ``python -c`` sets it, and this process's FMU extractions removed at the end
+    as ``atexit`` would (a multiprocessing child leaves with ``os._exit``)."""
+    fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.dup2(fd, 1)
+    os.dup2(fd, 2)
+    os.close(fd)
+    sys.argv = ["-c", *argv]
+    try:
+        exec(compile(code, "<isolated script>", "exec"), {"__name__": "__main__"})
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        cleanup()

@@ -1,15 +1,12 @@
-"""Bad inputs and illegal calls, each in a subprocess that must exit normally: the FMU
-returns Error with a message naming the variable and value, the state stays unchanged, and
-no call crashes the host (a crash would show as a non-zero exit code)."""
+"""Bad inputs and illegal calls, each in a process of its own that must exit normally
+(fmu_helpers.run_isolated): the FMU returns Error with a message naming the variable and
+value, the state stays unchanged, and no call crashes the host (a crash would show as a
+non-zero exit code)."""
 
-import os
-import subprocess
 import sys
-from pathlib import Path
 
 import pytest
-
-HERE = Path(__file__).resolve().parent
+from fmu_helpers import run_isolated
 
 PRELUDE = """
 import ctypes, math, sys
@@ -326,10 +323,15 @@ if sys.platform != "linux":  # pragma: no cover
 @pytest.mark.parametrize("model", ["UltraSpine2D", "UltraSpine3D"])
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_error_case_in_subprocess(case, version, model):
-    code = PRELUDE + CASES[case] + "\nprint('CASE-OK')\n"
-    env = dict(os.environ, PYTHONPATH=str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    r = subprocess.run(
-        [sys.executable, "-c", code, version, model], capture_output=True, text=True, env=env, cwd=HERE, timeout=120
-    )
-    assert r.returncode == 0, f"exit {r.returncode}\n{r.stdout}\n{r.stderr}"
-    assert "CASE-OK" in r.stdout, r.stdout + r.stderr
+    output = run_isolated(PRELUDE + CASES[case] + "\nprint('CASE-OK')\n", version, model)
+    assert "CASE-OK" in output, output
+
+
+def test_a_crash_in_an_isolated_script_fails_with_its_signal_and_output():
+    """The cases above rely on it: a script that takes its process down (here a read of
+    address 0, as a bad FMU call would) is reported by its exit code with what it printed,
+    and the test process goes on."""
+    with pytest.raises(AssertionError, match=r"exit -11\nbefore the crash"):
+        run_isolated("import ctypes, sys\nprint('before the crash', flush=True)\nctypes.string_at(0)")
+    with pytest.raises(AssertionError, match="did not end within 1 s"):
+        run_isolated("import time\ntime.sleep(30)", timeout=1)

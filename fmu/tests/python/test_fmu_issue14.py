@@ -1,4 +1,4 @@
-"""Issue 14 through the packaged FMUs, each check in a fresh process.
+"""Issue 14 through the packaged FMUs, each check in a process of its own (fmu_helpers.run_isolated).
 
 * fmusim's restart workflow: run 0-0.3 s, serialize; in a NEW process instantiate,
   deserialize, set the state and go straight on to 0.6 s (no initialization calls): the
@@ -9,15 +9,9 @@
 """
 
 import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
-from fmu_helpers import CASES, VERSIONS, unzipped
-
-HERE = Path(__file__).resolve().parent
+from fmu_helpers import CASES, VERSIONS, run_isolated, unzipped
 
 RESTART = r"""
 import json, math, sys
@@ -117,12 +111,9 @@ print("CASE-OK")
 
 
 def run_script(code, *args):
-    env = dict(os.environ, PYTHONPATH=str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    r = subprocess.run(
-        [sys.executable, "-c", code, *args], capture_output=True, text=True, env=env, cwd=HERE, timeout=300
-    )
-    assert r.returncode == 0 and "CASE-OK" in r.stdout, f"exit {r.returncode}\n{r.stdout}\n{r.stderr}"
-    return r.stdout
+    output = run_isolated(code, *args, timeout=300)
+    assert "CASE-OK" in output, output
+    return output
 
 
 @pytest.mark.parametrize("version,model", CASES)

@@ -2,14 +2,10 @@
 with flat memory, two instances in two threads."""
 
 import math
-import os
-import subprocess
-import sys
 import threading
-from pathlib import Path
 
 import pytest
-from fmu_helpers import CASES, H, Slave, rss_bytes
+from fmu_helpers import CASES, H, Slave, rss_bytes, run_isolated
 
 
 def drive(s, n, dt, phase=0.0, scale=1.0):
@@ -77,9 +73,9 @@ def test_reset_cycles_return_to_the_start_with_flat_memory(version, model):
     s.free()
 
 
-# 1 000 instantiate/free cycles in a fresh interpreter, its RSS growth over the last 900
-# printed: the worker that runs the test may have run anything before (torch, Ray, thread
-# pools), whose allocator arenas move its RSS by megabytes on their own.
+# 1 000 instantiate/free cycles in a process of their own (fmu_helpers.run_isolated), its RSS
+# growth over the last 900 printed: the worker that runs the test may have run anything before
+# (torch, Ray, thread pools), whose allocator arenas move its RSS by megabytes on their own.
 _CYCLES = """
 import sys
 from fmu_helpers import H, Slave, rss_bytes
@@ -101,10 +97,7 @@ print(rss_bytes() - base)
 @pytest.mark.slow
 @pytest.mark.parametrize("version,model", CASES)
 def test_instantiate_free_cycles_with_flat_memory(version, model):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(__file__).parent), os.environ.get("PYTHONPATH", "")]))
-    out = subprocess.run(
-        [sys.executable, "-c", _CYCLES, version, model], capture_output=True, text=True, env=env, check=True
-    ).stdout
+    out = run_isolated(_CYCLES, version, model)
     growth = int(out.strip().splitlines()[-1])
     assert growth < 4 << 20, f"RSS grew by {growth} bytes over 900 instantiate/free cycles"
 
