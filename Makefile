@@ -48,13 +48,16 @@ lint: lint-rust lint-python
 
 # One clippy and one rustdoc over the whole workspace (the pyo3 crate included): a single
 # feature resolution, so every dependency is checked once.
+# tests/feature_union.py: maturin's build of the extension shares every crate of the test build
+# but pyo3's (env/Cargo.toml's feature union), as `make test` relies on.
 lint-rust:
 	$(CARGO) fmt --all -- --check
+	$(PYTHON) tests/feature_union.py
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace
 
 # ruff (lint and format) on every Python file; the extension's stubs against the built module.
-PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples tests/portable_math.py tests/glibc_variants.py
+PY_SOURCES := env/python env/tests env/bench fmu/tests/python fmu/bench fmu/examples tests/portable_math.py tests/glibc_variants.py tests/feature_union.py
 # lint-python-run: the same on what is built (`make test` runs it beside the suites).
 .PHONY: lint-python-run test-python test-python-run
 lint-python: venv-test env-develop
