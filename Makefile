@@ -49,10 +49,10 @@ lint: lint-rust lint-python
 # One clippy and one rustdoc over the whole workspace (the pyo3 crate included): a single
 # feature resolution, so every dependency is checked once.
 # tests/feature_union.py: maturin's build of the extension shares every crate of the test build
-# but pyo3's (env/Cargo.toml's feature union), as `make test` relies on.
+# (RUST_TEST_PACKAGES) but pyo3's (env/Cargo.toml's feature union), as `make test` relies on.
 lint-rust:
 	$(CARGO) fmt --all -- --check
-	$(PYTHON) tests/feature_union.py
+	$(PYTHON) tests/feature_union.py $(RUST_TEST_PACKAGES)
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace
 
@@ -82,7 +82,9 @@ test-python-run:
 # heavy tests (the same test binaries, run again with `--ignored`) and the packager use, not
 # a second one for the dev profile; that build was a sixth of a fresh `make test`'s CPU time.
 # (Plain `cargo test` stays on the dev profile, with debug assertions, for quick rebuilds.)
-RUST_TEST := $(CARGO) test --workspace --profile optimized
+# The benchmarks' crate is left out: criterion and its stack are for `make bench` only.
+RUST_TEST_PACKAGES := --workspace --exclude ultraspine-benches
+RUST_TEST := $(CARGO) test $(RUST_TEST_PACKAGES) --profile optimized
 test-rust:
 	$(RUST_TEST)
 test-rust-build:
@@ -123,9 +125,8 @@ test:
 test-fast: test-rust $(EXTRA_FAST_TESTS)
 
 # The open-loop example is built beside the benchmark, on one job: an example pulls in the core's
-# dev-dependencies (criterion, proptest, csv) and their features, a build of its own (70 s on
-# 2 cores) that would otherwise run after the benchmark while the benchmark's Python, on one
-# core, leaves the other idle.
+# dev-dependencies (proptest, csv) and their features, a build of its own that would otherwise
+# run after the benchmark while the benchmark's Python, on one core, leaves the other idle.
 FEEDFORWARD_EXAMPLE := target/optimized/examples/feedforward
 demo: fmu $(EXTRA_DEMO_BUILDS)
 	@mkdir -p $(OUT)
@@ -138,7 +139,7 @@ demo: fmu $(EXTRA_DEMO_BUILDS)
 	@echo "wrote $(OUT)/report.md, $(OUT)/<task>/ (JSON, trajectories, figures), $(OUT)/feedforward/*.csv and dist/fmi{2,3}/UltraSpine{2D,3D}.fmu"
 
 bench: $(EXTRA_BENCHES)
-	$(CARGO) bench -p ultraspine-core --bench dynamics
+	$(CARGO) bench -p ultraspine-benches --bench dynamics
 
 clean:
 	$(CARGO) clean

@@ -15,7 +15,7 @@ test-controllers-release:
 	$(CARGO) test --release -p ultraspine-controllers -- --include-ignored
 
 bench-controllers:
-	$(CARGO) bench -p ultraspine-controllers --bench mpc
+	$(CARGO) bench -p ultraspine-benches --bench mpc
 
 results-controllers:
 	$(CARGO) run --release -p ultraspine-controllers --example closed_loop

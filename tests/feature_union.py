@@ -11,7 +11,10 @@ env build lacked; this check keeps it complete. The one difference by design is 
 that feature is left out of the comparison: the crates it touches (pyo3's and ours that use
 it) are the only ones maturin compiles.
 
-    python3 tests/feature_union.py   # lists the crates that differ, exit 1 if any does
+    python3 tests/feature_union.py --workspace --exclude ...   # the test build's package
+                                                              # selection (the Makefile's
+                                                              # RUST_TEST_PACKAGES); lists the
+                                                              # crates that differ, exit 1 if any
 """
 
 import subprocess
@@ -19,9 +22,9 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# The `cargo test --workspace` build (dev-dependencies of every member) and maturin's
-# (`cargo rustc --features extension-module --manifest-path env/Cargo.toml --lib`).
-TEST_BUILD = ["--workspace", "-e", "normal,build,dev"]
+# The test build (the packages it selects, with their dev-dependencies) and maturin's (`cargo
+# rustc --features extension-module --manifest-path env/Cargo.toml --lib`).
+TEST_BUILD_EDGES = ["-e", "normal,build,dev"]
 EXTENSION_BUILD = ["-p", "ultraspine-env", "--features", "extension-module", "-e", "normal,build"]
 BY_DESIGN = "extension-module"
 
@@ -65,8 +68,11 @@ def cargo_tree(args: list[str]) -> str:
     ).stdout
 
 
-def main() -> int:
-    found = differences(cargo_tree(TEST_BUILD), cargo_tree(EXTENSION_BUILD))
+def main(test_packages: list[str]) -> int:
+    if not test_packages:
+        print("usage: feature_union.py PACKAGE-SELECTION (cargo's, e.g. --workspace)", file=sys.stderr)
+        return 2
+    found = differences(cargo_tree([*test_packages, *TEST_BUILD_EDGES]), cargo_tree(EXTENSION_BUILD))
     for package, (only_test, only_extension) in found.items():
         print(f"{package}: feature sets of the test build only {only_test}, of the extension's only {only_extension}")
     if found:
@@ -81,4 +87,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

@@ -1,7 +1,7 @@
 //! Time per control step (linearisation + QP update + solve) of each MPC policy on the 2D
 //! model and on the 3D model with three vertebrae.
 //!
-//! `cargo bench -p ultraspine-controllers --bench mpc`
+//! `cargo bench -p ultraspine-benches --bench mpc`
 //!
 //! `baseline/matmul_36x36` (a nalgebra dense product, the same as in the core's bench) runs in
 //! the same process, so results can be read as ratios on a shared, noisy machine. The
