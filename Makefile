@@ -85,6 +85,10 @@ test-python-run:
 # The benchmarks' crate is left out: criterion and its stack are for `make bench` only.
 RUST_TEST_PACKAGES := --workspace --exclude ultraspine-benches
 RUST_TEST := $(CARGO) test $(RUST_TEST_PACKAGES) --profile optimized
+# For the tests that build against the test build (env/tests/test_bench.py).
+.PHONY: print-rust-test-packages
+print-rust-test-packages:
+	@echo $(RUST_TEST_PACKAGES)
 test-rust:
 	$(RUST_TEST)
 test-rust-build:

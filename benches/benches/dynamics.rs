@@ -5,7 +5,6 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use nalgebra::DMatrix;
 use ultraspine_core::*;
 
 fn equilibrium(model: &SpineModel) -> Vec<f64> {
@@ -115,13 +114,8 @@ fn statics(c: &mut Criterion) {
     g.finish();
 }
 
-fn baseline(c: &mut Criterion) {
-    let a = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i * 7 + j) % 13) as f64 * 0.1);
-    let b = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i + 3 * j) % 11) as f64 * 0.1);
-    c.bench_function("baseline/matmul_36x36", |bch| {
-        bch.iter(|| black_box(&a) * black_box(&b))
-    });
-}
+mod common;
+use common::baseline;
 
 criterion_group!(benches, baseline, steps, lanes, jacobians, statics);
 criterion_main!(benches);

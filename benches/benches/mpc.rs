@@ -3,8 +3,9 @@
 //!
 //! `cargo bench -p ultraspine-benches --bench mpc`
 //!
-//! `baseline/matmul_36x36` (a nalgebra dense product, the same as in the core's bench) runs in
-//! the same process, so results can be read as ratios on a shared, noisy machine. The
+//! `baseline/matmul_36x36` (a nalgebra dense product, `common::baseline`, the same as in the
+//! dynamics bench) runs in the same process, so results can be read as ratios on a shared,
+//! noisy machine. The
 //! reference MPC is also measured with its settings before the speed work of issue 3
 //! (`-before`: clarabel's iterative refinement on, slack price 1e3), in the same run.
 
@@ -12,7 +13,6 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::DMatrix;
 use ultraspine_controllers::{
     Observation, Policy, ReferenceMpc, ReferenceMpcConfig, SmoothingMpc, SmoothingMpcConfig, SolverOptions,
 };
@@ -39,14 +39,6 @@ fn bench_policy(c: &mut Criterion, id: &str, task: &Task, mut policy: Box<dyn Po
     }
     group.bench_function(id, |b| b.iter(|| black_box(policy.act(black_box(&obs)).unwrap())));
     group.finish();
-}
-
-fn baseline(c: &mut Criterion) {
-    let a = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i * 7 + j) % 13) as f64 * 0.1);
-    let b = DMatrix::<f64>::from_fn(36, 36, |i, j| ((i + 3 * j) % 11) as f64 * 0.1);
-    c.bench_function("baseline/matmul_36x36", |bch| {
-        bch.iter(|| black_box(&a) * black_box(&b))
-    });
 }
 
 fn benches(c: &mut Criterion) {
@@ -120,6 +112,9 @@ fn benches(c: &mut Criterion) {
     }
     group.finish();
 }
+
+mod common;
+use common::baseline;
 
 criterion_group!(mpc, baseline, benches);
 criterion_main!(mpc);

@@ -153,12 +153,21 @@ def test_bench_metrics_equal_the_controllers_runner(tmp_path):
         bench(tmp_path, "--task", "bend3d", "--policy", "feedforward", "--noise", "--seed", "11", "--steps", "40") == 0
     )
     assert bench(tmp_path, "--task", "bend2d", "--policy", "reference-mpc", "--steps", "40") == 0
-    # The runner is built with the target selection of `make test`'s own test build (the whole
-    # workspace's tests and examples in the optimized profile, so the same feature resolution):
-    # after that build nothing is compiled here. `cargo run -p ultraspine-controllers` would
-    # resolve features for that package alone and rebuild the core, the controllers and
-    # clarabel (about 150 s of CPU in a fresh `make test`).
-    build = [cargo, "build", "--quiet", "--profile", "optimized", "--workspace", "--tests", "--examples"]
+    # The runner is built with the target selection of `make test`'s own test build (its
+    # packages, RUST_TEST_PACKAGES, asked of the Makefile; their tests and examples in the
+    # optimized profile, so the same feature resolution): after that build nothing is compiled
+    # here. `cargo run -p ultraspine-controllers` would resolve features for that package alone
+    # and rebuild the core, the controllers and clarabel (about 150 s of CPU in a fresh `make
+    # test`), and so did `--workspace` once the benchmarks' crate, which it leaves out, existed.
+    packages = subprocess.run(
+        ["make", "--no-print-directory", "-s", "print-rust-test-packages"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.split()
+    assert "--workspace" in packages, packages
+    build = [cargo, "build", "--quiet", "--profile", "optimized", *packages, "--tests", "--examples"]
     subprocess.run(build, cwd=ROOT, check=True)
     metadata = subprocess.run(
         [cargo, "metadata", "--format-version", "1", "--no-deps"], cwd=ROOT, check=True, capture_output=True, text=True
