@@ -47,9 +47,9 @@ $(VENV)/.installed-test: $(REQUIREMENTS) $(VENV)/.installed
 lint: lint-rust lint-python
 
 # One clippy and one rustdoc over the whole workspace (the pyo3 crate included): a single
-# feature resolution, so every dependency is checked once.
-# tests/feature_union.py: maturin's build of the extension shares every crate of the test build
-# (RUST_TEST_PACKAGES) but pyo3's (env/Cargo.toml's feature union), as `make test` relies on.
+# feature resolution, so every dependency is checked once. Before them, tests/feature_union.py:
+# maturin's build of the extension shares every crate of the test build (RUST_TEST_PACKAGES)
+# but pyo3's (env/Cargo.toml's feature union), as `make test` relies on.
 lint-rust:
 	$(CARGO) fmt --all -- --check
 	$(PYTHON) tests/feature_union.py $(RUST_TEST_PACKAGES)

@@ -7,11 +7,14 @@
 env-develop: venv
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --profile optimized --quiet -m env/Cargo.toml
 
+# What the env suite runs with, here and in `make test`'s one pytest run (PYTHON_SUITE_ENV):
+# torch on one thread per worker.
+ENV_SUITE_ENV := OMP_NUM_THREADS=1
 test-env: env-develop venv-test
-	OMP_NUM_THREADS=1 $(PYTEST) env/tests
+	$(ENV_SUITE_ENV) $(PYTEST) env/tests
 
 test-env-fast: env-develop venv-test
-	OMP_NUM_THREADS=1 $(PYTEST) -m "not slow" env/tests
+	$(ENV_SUITE_ENV) $(PYTEST) -m "not slow" env/tests
 
 bench-env: env-develop venv-test
 	$(PY) env/bench/bench_env.py --out $(OUT)/bench_env.json
@@ -27,7 +30,7 @@ train-bend2d: env-develop venv-test
 
 PYTHON_SUITES += env/tests
 PYTHON_SUITE_BUILDS += env-develop
-PYTHON_SUITE_ENV += OMP_NUM_THREADS=1
+PYTHON_SUITE_ENV += $(ENV_SUITE_ENV)
 EXTRA_FAST_TESTS += test-env-fast
 EXTRA_BENCHES += bench-env
 EXTRA_DEMO_BUILDS += env-develop

@@ -53,12 +53,15 @@ fmu-xml:
 test-fmu-rust:
 	$(CARGO) test -p ultraspine-fmu
 
+# What the FMU suite runs with, here and in `make test`'s one pytest run (PYTHON_SUITE_ENV): the
+# glibc floor its symbol-version test expects.
+FMU_SUITE_ENV = ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC)
 # env-develop: test_mpc_through_fmu.py drives the FMU with the `ultraspine` extension's MPC.
 test-fmu-python: fmu venv-test env-develop
-	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PYTEST) fmu/tests/python
+	$(FMU_SUITE_ENV) $(PYTEST) fmu/tests/python
 
 test-fmu-python-fast: fmu venv-test env-develop
-	ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC) $(PYTEST) -m "not slow" fmu/tests/python
+	$(FMU_SUITE_ENV) $(PYTEST) -m "not slow" fmu/tests/python
 
 test-fmu: test-fmu-rust test-fmu-python
 
@@ -71,6 +74,6 @@ bench-fmu: fmu venv-test
 EXTRA_TEST_BUILDS += fmu
 PYTHON_SUITES += fmu/tests/python
 PYTHON_SUITE_BUILDS += fmu
-PYTHON_SUITE_ENV += ULTRASPINE_FMU_GLIBC=$(FMU_GLIBC)
+PYTHON_SUITE_ENV += $(FMU_SUITE_ENV)
 EXTRA_FAST_TESTS += test-fmu-python-fast
 EXTRA_BENCHES += bench-fmu

@@ -4,6 +4,9 @@
 
 use std::hint::black_box;
 
+mod common;
+
+use common::baseline;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ultraspine_core::*;
 
@@ -113,9 +116,6 @@ fn statics(c: &mut Criterion) {
     }
     g.finish();
 }
-
-mod common;
-use common::baseline;
 
 criterion_group!(benches, baseline, steps, lanes, jacobians, statics);
 criterion_main!(benches);

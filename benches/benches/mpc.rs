@@ -5,13 +5,15 @@
 //!
 //! `baseline/matmul_36x36` (a nalgebra dense product, `common::baseline`, the same as in the
 //! dynamics bench) runs in the same process, so results can be read as ratios on a shared,
-//! noisy machine. The
-//! reference MPC is also measured with its settings before the speed work of issue 3
-//! (`-before`: clarabel's iterative refinement on, slack price 1e3), in the same run.
+//! noisy machine. The reference MPC is also measured with its settings before the speed work
+//! of issue 3 (`-before`: clarabel's iterative refinement on, slack price 1e3), in the same run.
 
 use std::hint::black_box;
 use std::time::Duration;
 
+mod common;
+
+use common::baseline;
 use criterion::{Criterion, criterion_group, criterion_main};
 use ultraspine_controllers::{
     Observation, Policy, ReferenceMpc, ReferenceMpcConfig, SmoothingMpc, SmoothingMpcConfig, SolverOptions,
@@ -112,9 +114,6 @@ fn benches(c: &mut Criterion) {
     }
     group.finish();
 }
-
-mod common;
-use common::baseline;
 
 criterion_group!(mpc, baseline, benches);
 criterion_main!(mpc);

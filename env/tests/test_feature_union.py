@@ -21,7 +21,7 @@ syn v2.0.119|default,full,visit
 pyo3 v0.30.1|default,extension-module,macros
 ultraspine-env v0.1.0 (/work/env)|default,extension-module
 """
-    assert feature_sets_of(extension)["serde v1.0.230"] == {
+    assert feature_union.feature_sets(extension)["serde v1.0.230"] == {
         frozenset({"alloc", "default", "derive", "std"}),
         frozenset({"default", "std"}),
     }
@@ -43,7 +43,3 @@ pyo3 v0.30.1|default,macros
 def test_a_crate_built_for_the_host_and_the_target_in_one_build_and_once_in_the_other_differs():
     extension = "serde v1.0.230|alloc,default,derive,std\n"
     assert feature_union.differences(TEST_TREE, extension) == {"serde v1.0.230": (["default,std"], [])}
-
-
-def feature_sets_of(tree):
-    return feature_union.feature_sets(tree)

@@ -190,8 +190,8 @@ def rss_bytes():
 
 # -- isolated scripts ------------------------------------------------------------------------
 # A script that may crash its process (an error case, a restart in a new process, an RSS
-# count) runs in a child forked from multiprocessing's fork server, which has imported this
-# module (and so fmpy and numpy) once: a child costs milliseconds where a fresh interpreter
+# count) runs in a child forked from multiprocessing's fork server, which has imported fmpy
+# (and numpy) once: a child costs milliseconds where a fresh interpreter
 # took 0.75 s to import them, and the 88 error cases were the FMU suite's longest file. The
 # child is still a process of its own: no FMU was ever loaded in the server, and a crash or a
 # hang ends the child only, as the exit code the caller checks.
